@@ -1,0 +1,1 @@
+//! The container every codec writes: header, skeleton block, segment index, CRC'd segments.

@@ -1,0 +1,18 @@
+//! Mocap Perception Lab codec core: parse → model → codec → bitstream → decode.
+//!
+//! - [`model`]: skeleton, motion, rotations, forward kinematics.
+//! - [`parse`]: CMU ASF/AMC and BVH readers and writers.
+//! - [`transform`]: wavelets (Haar, D4, CDF 9/7) and angle unwrapping.
+//! - [`entropy`]: run-length and adaptive arithmetic coding.
+//! - [`bitstream`]: the versioned, checksummed container every codec writes.
+//! - [`codec`]: the codec trait, the registry and one module per codec.
+//! - [`eval`]: compression ratio, bitrate and error metrics shared by CLI, tests and web.
+
+pub mod bitstream;
+pub mod entropy;
+pub mod error;
+pub mod model;
+pub mod parse;
+pub mod transform;
+
+pub use error::{Error, Result};

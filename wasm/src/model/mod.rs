@@ -1,0 +1,12 @@
+//! The motion model shared by every parser, codec and viewer: skeleton, motion samples,
+//! rotations and forward kinematics.
+
+pub mod kinematics;
+pub mod motion;
+pub mod rotation;
+pub mod skeleton;
+
+pub use kinematics::{Kinematics, Pose};
+pub use motion::{Clip, Motion};
+pub use rotation::{Axis, EulerOrder, Quat};
+pub use skeleton::{AngleUnit, ChannelKind, ChannelRef, Joint, Skeleton, SourceFormat};

@@ -1,0 +1,160 @@
+//! The skeleton: joints, their hierarchy, rest offsets, rotation conventions and the layout of
+//! the degrees of freedom (channels) in a motion frame. One model serves ASF/AMC and BVH.
+//!
+//! Frames: every joint has a *local frame* whose rest orientation is aligned with its parent's
+//! (so rest offsets are plain vectors in the parent's rest frame, as in BVH). A joint's local
+//! rotation for a frame is `axis · R(euler) · axis⁻¹`, where `axis` is the constant rotation of
+//! the frame in which the file states the Euler angles (the ASF `axis` line; identity for BVH).
+//! Forward kinematics is then `world_rot_j = world_rot_parent · local_rot_j` and
+//! `world_pos_j = world_pos_parent + world_rot_parent · (offset_j + translation_j)`.
+
+use super::rotation::{Axis, EulerOrder, Quat};
+use serde::{Deserialize, Serialize};
+
+/// What one channel (degree of freedom) of a joint moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum ChannelKind {
+    /// Translation along an axis of the parent's frame, in the skeleton's length unit.
+    Translation(Axis),
+    /// Euler rotation about an axis of the joint's `axis` frame, in the skeleton's angle unit.
+    Rotation(Axis),
+}
+
+impl ChannelKind {
+    pub fn is_rotation(self) -> bool {
+        matches!(self, ChannelKind::Rotation(_))
+    }
+}
+
+/// Unit of the rotation channels as stored in the file (kept so files round-trip exactly).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AngleUnit {
+    Degrees,
+    Radians,
+}
+
+impl AngleUnit {
+    /// Multiply a channel value by this to get radians.
+    pub fn to_radians(self) -> f64 {
+        match self {
+            AngleUnit::Degrees => std::f64::consts::PI / 180.0,
+            AngleUnit::Radians => 1.0,
+        }
+    }
+
+    /// A half turn in this unit (180 or π); used to unwrap angle channels.
+    pub fn half_turn(self) -> f64 {
+        match self {
+            AngleUnit::Degrees => 180.0,
+            AngleUnit::Radians => std::f64::consts::PI,
+        }
+    }
+}
+
+/// One joint of the hierarchy. End sites (BVH `End Site`, the far end of an ASF leaf bone) are
+/// joints without channels or children, flagged so writers can restore them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Joint {
+    pub name: String,
+    /// Index of the parent joint; parents always come before their children.
+    pub parent: Option<usize>,
+    /// Rest position relative to the parent joint, in the parent's rest frame, file length units.
+    pub offset: [f64; 3],
+    /// Constant frame in which Euler angles are stated (ASF `axis`); identity for BVH.
+    pub axis: Quat,
+    /// Channels in the order the file lists them for this joint.
+    pub channels: Vec<ChannelKind>,
+    /// The rotation axes in the order they are applied to a vector (innermost first).
+    pub rotation_order: EulerOrder,
+    pub is_end_site: bool,
+}
+
+impl Joint {
+    /// Channels of this joint that are rotations, in file order.
+    pub fn rotation_channels(&self) -> impl Iterator<Item = (usize, Axis)> + '_ {
+        self.channels.iter().enumerate().filter_map(|(i, c)| match c {
+            ChannelKind::Rotation(a) => Some((i, *a)),
+            ChannelKind::Translation(_) => None,
+        })
+    }
+}
+
+/// Where a joint's values sit in a motion frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ChannelRef {
+    pub joint: usize,
+    pub kind: ChannelKind,
+}
+
+/// Which file format a skeleton came from; writers and UIs use it for defaults.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SourceFormat {
+    AsfAmc,
+    Bvh,
+}
+
+/// A skeleton: joints in parent-before-child order plus unit information.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Skeleton {
+    pub name: String,
+    pub joints: Vec<Joint>,
+    /// Length of one file length unit in centimetres (ASF: 2.54 / `:units length`).
+    pub unit_cm: f64,
+    pub angle_unit: AngleUnit,
+    pub source: SourceFormat,
+}
+
+impl Skeleton {
+    /// Channel layout of a motion frame: joints in order, each joint's channels in file order.
+    pub fn channels(&self) -> Vec<ChannelRef> {
+        self.joints
+            .iter()
+            .enumerate()
+            .flat_map(|(j, joint)| joint.channels.iter().map(move |&kind| ChannelRef { joint: j, kind }))
+            .collect()
+    }
+
+    pub fn channel_count(&self) -> usize {
+        self.joints.iter().map(|j| j.channels.len()).sum()
+    }
+
+    /// Index of the first channel of every joint in a frame (length = joints + 1).
+    pub fn channel_starts(&self) -> Vec<usize> {
+        let mut starts = Vec::with_capacity(self.joints.len() + 1);
+        let mut at = 0;
+        for joint in &self.joints {
+            starts.push(at);
+            at += joint.channels.len();
+        }
+        starts.push(at);
+        starts
+    }
+
+    /// Children of every joint.
+    pub fn children(&self) -> Vec<Vec<usize>> {
+        let mut children = vec![Vec::new(); self.joints.len()];
+        for (j, joint) in self.joints.iter().enumerate() {
+            if let Some(p) = joint.parent {
+                children[p].push(j);
+            }
+        }
+        children
+    }
+
+    /// Length of the bone a joint drives: the longest rest offset among its children (0 for
+    /// end sites). This is the thesis's "length of the bone driven by the channel's joint".
+    pub fn bone_lengths(&self) -> Vec<f64> {
+        let mut lengths = vec![0.0f64; self.joints.len()];
+        for joint in &self.joints {
+            if let Some(p) = joint.parent {
+                lengths[p] = lengths[p].max(super::rotation::length(joint.offset));
+            }
+        }
+        lengths
+    }
+
+    /// Index of a joint by name.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+}
