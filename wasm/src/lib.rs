@@ -9,10 +9,14 @@
 //! - [`eval`]: compression ratio, bitrate and error metrics shared by CLI, tests and web.
 
 pub mod bitstream;
+pub mod codec;
 pub mod entropy;
 pub mod error;
+pub mod eval;
 pub mod model;
 pub mod parse;
 pub mod transform;
+#[cfg(target_arch = "wasm32")]
+mod wasm_api;
 
 pub use error::{Error, Result};

@@ -89,8 +89,8 @@ impl Kinematics {
     }
 
     /// Local rotation of joint `j` in its parent's frame, with angles in radians
-    /// (`to_radians` converts the channel unit).
-    fn local_rotation(&self, j: usize, frame: &[f32], to_radians: f64) -> Quat {
+    /// (`to_radians` converts the channel unit). `j` must be a joint of the planned skeleton.
+    pub fn local_rotation(&self, j: usize, frame: &[f32], to_radians: f64) -> Quat {
         let plan = &self.joints[j];
         let mut m = Quat::IDENTITY;
         for &(channel, axis) in &plan.rotations {

@@ -7,6 +7,10 @@ use super::skeleton::Skeleton;
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
+/// Most samples (frames × channels) any motion may hold: 2^27 f32 = 512 MiB. Parsers and
+/// decoders check it before allocating, so hostile headers cannot exhaust memory.
+pub const MAX_SAMPLES: u64 = 1 << 27;
+
 /// Samples of every channel of every frame, row-major (`frame * channels + channel`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Motion {

@@ -114,6 +114,12 @@ impl Quat {
         [v[0] + self.w * t[0] + ut[0], v[1] + self.w * t[1] + ut[1], v[2] + self.w * t[2] + ut[2]]
     }
 
+    /// Rotation angle in radians, in [0, π]; accurate for tiny angles too (unlike `acos`),
+    /// so it can tell an identity frame from an almost-identity one.
+    pub fn angle(self) -> f64 {
+        2.0 * (self.x * self.x + self.y * self.y + self.z * self.z).sqrt().atan2(self.w.abs())
+    }
+
     /// Rotation angle of `self⁻¹ · other` in radians, in [0, π].
     pub fn angle_to(self, other: Quat) -> f64 {
         let d = self.dot(other).abs().min(1.0);
@@ -127,6 +133,42 @@ impl Quat {
             q = Quat::from_axis(*axis, angle).mul(q);
         }
         q
+    }
+
+    /// Euler angles (radians) that [`Quat::from_euler`] turns back into this rotation, for an
+    /// order of three different axes (innermost first); `None` if an axis repeats. The middle
+    /// angle lies in [-π/2, π/2]. The outermost angle is taken from what the inner two leave,
+    /// so the result stays exact at gimbal lock (writers use this to convert between formats).
+    pub fn to_euler(self, order: [Axis; 3]) -> Option<[f64; 3]> {
+        let [i, j, k] = order.map(Axis::index);
+        if i == j || j == k || i == k {
+            return None;
+        }
+        let q = self.normalized();
+        let m = q.matrix();
+        // +1 when (i, j, k) is a cyclic permutation of (X, Y, Z).
+        let s = if (i + 1) % 3 == j { 1.0 } else { -1.0 };
+        let middle = (-s * m[k][i]).atan2(m[k][j].hypot(m[k][k]));
+        let inner = (s * m[k][j]).atan2(m[k][k]);
+        let mut rest = q.mul(
+            Quat::from_euler(&EulerOrder::new(vec![order[0], order[1]]), &[inner, middle])
+                .conjugate(),
+        );
+        if rest.w < 0.0 {
+            rest = Quat::new(-rest.w, -rest.x, -rest.y, -rest.z);
+        }
+        let outer = 2.0 * [rest.x, rest.y, rest.z][k].atan2(rest.w);
+        Some([inner, middle, outer])
+    }
+
+    /// Rotation matrix, `m[row][column]`.
+    fn matrix(self) -> [[f64; 3]; 3] {
+        let Quat { w, x, y, z } = self;
+        [
+            [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+            [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+            [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+        ]
     }
 }
 
@@ -186,6 +228,28 @@ mod tests {
         );
         let v = q.rotate([1.0, 0.0, 0.0]);
         assert!((v[0]).abs() < 1e-12 && (v[1]).abs() < 1e-12 && (v[2] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn euler_round_trip_in_every_order() {
+        use Axis::*;
+        let orders = [[X, Y, Z], [X, Z, Y], [Y, X, Z], [Y, Z, X], [Z, X, Y], [Z, Y, X]];
+        let angles = [
+            [0.3, -1.1, 2.9],
+            [-2.0, 0.7, -0.4],
+            [1.0, std::f64::consts::FRAC_PI_2, 0.5],
+            [0.2, -std::f64::consts::FRAC_PI_2, -3.0],
+        ];
+        for order in orders {
+            for a in angles {
+                let q = Quat::from_euler(&EulerOrder::new(order.to_vec()), &a);
+                let back = q.to_euler(order).expect("distinct axes");
+                let q2 = Quat::from_euler(&EulerOrder::new(order.to_vec()), &back);
+                assert!(q.conjugate().mul(q2).angle() < 1e-12, "{order:?} {a:?} -> {back:?}");
+                assert!(back[1].abs() <= std::f64::consts::FRAC_PI_2 + 1e-12);
+            }
+        }
+        assert_eq!(Quat::IDENTITY.to_euler([X, X, Y]), None);
     }
 
     #[test]

@@ -153,6 +153,33 @@ impl Skeleton {
         lengths
     }
 
+    /// Rest-pose position of every joint relative to the root.
+    pub fn rest_positions(&self) -> Vec<[f64; 3]> {
+        let mut positions: Vec<[f64; 3]> = Vec::with_capacity(self.joints.len());
+        for joint in &self.joints {
+            let base = joint.parent.and_then(|p| positions.get(p).copied()).unwrap_or([0.0; 3]);
+            positions.push(super::rotation::add(base, joint.offset));
+        }
+        positions
+    }
+
+    /// Length of the limb a joint moves: the farthest rest-pose distance from the joint to
+    /// any joint below it (a hip's is the whole leg, a wrist's the hand). Rotating the joint
+    /// by an angle moves that far point by about angle × this length.
+    pub fn limb_lengths(&self) -> Vec<f64> {
+        let rest = self.rest_positions();
+        let mut lengths = vec![0.0f64; self.joints.len()];
+        for (j, position) in rest.iter().enumerate() {
+            let mut ancestor = self.joints[j].parent;
+            while let Some(a) = ancestor {
+                let reach = super::rotation::length(super::rotation::sub(*position, rest[a]));
+                lengths[a] = lengths[a].max(reach);
+                ancestor = self.joints[a].parent;
+            }
+        }
+        lengths
+    }
+
     /// Index of a joint by name.
     pub fn joint_index(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)

@@ -1,1 +1,17 @@
 //! Signal transforms applied to one channel at a time: wavelets and angle unwrapping.
+//!
+//! - [`wavelet`]: the [`Wavelet`] lifting trait and the one multi-level driver
+//!   ([`forward`], [`inverse`], [`max_levels`]) shared by every filter.
+//! - [`haar`], [`d4`], [`cdf97`]: the three filters the thesis and its baselines use.
+//! - [`unwrap`]: removes ±360° jumps from Euler-angle channels before they are transformed.
+
+pub mod cdf97;
+pub mod d4;
+pub mod haar;
+pub mod unwrap;
+pub mod wavelet;
+
+pub use cdf97::Cdf97;
+pub use d4::D4;
+pub use haar::Haar;
+pub use wavelet::{forward, inverse, max_levels, Wavelet};

@@ -1,0 +1,246 @@
+//! `mocap-codec`: the command-line front end of the codec crate.
+//!
+//! Its JSON and CSV output is a contract other tools (benchmarks, notebooks) rely on: the
+//! field names come from [`mocap_codec::eval::EvalReport`].
+
+use clap::{Args, Parser, Subcommand};
+use mocap_codec::codec::{codec_by_name, stream};
+use mocap_codec::eval::{evaluate, EvalReport, Totals};
+use mocap_codec::parse::{load_clip, write_amc, write_asf, write_bvh, LoadOptions};
+use mocap_codec::{Error, Result};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+mod clip_metadata;
+mod sweep;
+
+#[derive(Parser)]
+#[command(name = "mocap-codec", version, about = "Perceptual motion-capture compression: encode, decode, evaluate")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// How to read motion files whose format leaves something unsaid.
+#[derive(Args, Clone)]
+struct InputOptions {
+    /// Skeleton for `.amc` input (default: `<subject>.asf` beside it, by CMU naming).
+    #[arg(long)]
+    asf: Option<PathBuf>,
+    /// Frame rate; AMC files carry none (default 120), BVH's Frame Time is overridden.
+    #[arg(long)]
+    fps: Option<f64>,
+    /// Centimetres per file length unit where the file does not say (BVH; default 1).
+    #[arg(long = "unit-cm")]
+    unit_cm: Option<f64>,
+    /// JSON of per-clip frame rates and units (e.g. public/cmu-clip-metadata.json); an entry
+    /// applies to every input whose path ends with its key. --fps/--unit-cm win over it.
+    #[arg(long = "clip-metadata")]
+    clip_metadata: Option<PathBuf>,
+}
+
+#[derive(Args, Clone)]
+struct CodecOptions {
+    /// Codec registry name (`wavelet`, `lossless`, …).
+    #[arg(long)]
+    codec: String,
+    /// Codec parameter, repeatable: `--set alpha=0.05`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print joints, channels, frames, frame rate and units of a clip.
+    Info {
+        input: PathBuf,
+        #[command(flatten)]
+        input_options: InputOptions,
+        /// One JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Encode a clip into a stream.
+    Encode {
+        input: PathBuf,
+        #[command(flatten)]
+        input_options: InputOptions,
+        #[command(flatten)]
+        codec: CodecOptions,
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Decode a stream to BVH or AMC (an AMC output also gets its ASF beside it).
+    Decode {
+        input: PathBuf,
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Encode, decode and measure each clip.
+    Eval {
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        #[command(flatten)]
+        input_options: InputOptions,
+        #[command(flatten)]
+        codec: CodecOptions,
+        /// One JSON object per clip per line.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Rate–distortion curve: evaluate over a range of one parameter.
+    Sweep {
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        #[command(flatten)]
+        input_options: InputOptions,
+        #[command(flatten)]
+        codec: CodecOptions,
+        /// `NAME=FROM:TO:STEP`, e.g. `alpha=0.01:0.2:0.01`.
+        #[arg(long)]
+        param: String,
+        /// CSV output (the default is an aligned text table).
+        #[arg(long)]
+        csv: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    // A panic is a bug; still print one line, not a backtrace, to the user.
+    std::panic::set_hook(Box::new(|info| eprintln!("mocap-codec: internal error: {info}")));
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("mocap-codec: error: {error}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Info { input, input_options, json } => info(&input, &input_options, json),
+        Command::Encode { input, input_options, codec, output } => {
+            let clip = load(&input, &input_options)?;
+            let params = codec_by_name(&codec.codec)?.params(&key_values(&codec.set)?)?;
+            let bytes = stream::encode_clip(&clip, &codec.codec, &params)?;
+            write_file(&output, &bytes)
+        }
+        Command::Decode { input, output } => decode(&input, &output),
+        Command::Eval { inputs, input_options, codec, json } => {
+            let params = codec_by_name(&codec.codec)?.params(&key_values(&codec.set)?)?;
+            let mut reports = Vec::new();
+            for input in &inputs {
+                let clip = load(input, &input_options)?;
+                let report = evaluate(&clip, &codec.codec, &params)?.report;
+                if json {
+                    println!("{}", to_json(&report)?);
+                }
+                reports.push(report);
+            }
+            if !json {
+                print_eval_table(&reports);
+            }
+            Ok(())
+        }
+        Command::Sweep { inputs, input_options, codec, param, csv } => {
+            let clips = inputs.iter().map(|i| load(i, &input_options)).collect::<Result<Vec<_>>>()?;
+            let range = sweep::ParamRange::parse(&param)?;
+            let rows = sweep::run(&clips, &codec.codec, &key_values(&codec.set)?, &range)?;
+            sweep::print(&rows, &range.name, csv);
+            Ok(())
+        }
+    }
+}
+
+fn load(path: &Path, options: &InputOptions) -> Result<mocap_codec::model::Clip> {
+    let hints = match &options.clip_metadata {
+        Some(file) => clip_metadata::lookup(file, path)?,
+        None => clip_metadata::ClipHints::default(),
+    };
+    let load_options =
+        LoadOptions { asf: options.asf.clone(), fps: options.fps.or(hints.fps), unit_cm: options.unit_cm.or(hints.unit_cm) };
+    load_clip(path, &load_options)
+}
+
+fn info(input: &Path, options: &InputOptions, json: bool) -> Result<()> {
+    let clip = load(input, options)?;
+    let skeleton = &clip.skeleton;
+    let summary = serde_json::json!({
+        "clip": clip.name,
+        "source": format!("{:?}", skeleton.source),
+        "joints": skeleton.joints.len(),
+        "end_sites": skeleton.joints.iter().filter(|j| j.is_end_site).count(),
+        "channels": skeleton.channel_count(),
+        "frames": clip.motion.frame_count(),
+        "fps": clip.motion.frame_rate,
+        "duration_s": clip.motion.duration_seconds(),
+        "unit_cm": skeleton.unit_cm,
+        "angle_unit": format!("{:?}", skeleton.angle_unit),
+    });
+    if json {
+        println!("{summary}");
+    } else if let Some(object) = summary.as_object() {
+        for (key, value) in object {
+            println!("{key:>10}: {value}");
+        }
+    }
+    Ok(())
+}
+
+fn decode(input: &Path, output: &Path) -> Result<()> {
+    let bytes = std::fs::read(input).map_err(|e| io_error(input, e))?;
+    let name = output.file_stem().and_then(|s| s.to_str()).unwrap_or("decoded");
+    let clip = stream::decode_stream(name, &bytes)?;
+    match output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("bvh") => write_file(output, write_bvh(&clip)?.as_bytes()),
+        Some("amc") => {
+            write_file(output, write_amc(&clip)?.as_bytes())?;
+            write_file(&output.with_extension("asf"), write_asf(&clip.skeleton)?.as_bytes())
+        }
+        _ => Err(Error::parameter("output", "must end in .bvh or .amc")),
+    }
+}
+
+/// `key=value` strings → pairs, with a message naming a malformed one.
+fn key_values(items: &[String]) -> Result<Vec<(String, String)>> {
+    items
+        .iter()
+        .map(|item| match item.split_once('=') {
+            Some((k, v)) if !k.trim().is_empty() => Ok((k.trim().to_string(), v.trim().to_string())),
+            _ => Err(Error::parameter(item, "expected KEY=VALUE")),
+        })
+        .collect()
+}
+
+fn to_json(report: &EvalReport) -> Result<String> {
+    serde_json::to_string(report).map_err(|e| Error::Unsupported { what: format!("report cannot be serialised: {e}") })
+}
+
+fn print_eval_table(reports: &[EvalReport]) {
+    println!(
+        "{:<16} {:>7} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10}",
+        "clip", "frames", "CR", "kbit/s", "mean cm", "max cm", "vtx max", "enc µs/f"
+    );
+    for r in reports {
+        println!(
+            "{:<16} {:>7} {:>8.1}:1 {:>9.2} {:>10.3} {:>10.3} {:>10.3} {:>10.2}",
+            r.clip, r.frames, r.cr, r.kbps, r.pos_err_mean_cm, r.pos_err_max_cm, r.vtx_err_max_cm, r.encode_us_per_frame
+        );
+    }
+    if reports.len() > 1 {
+        let total = Totals::of(reports);
+        println!(
+            "{:<16} {:>7} {:>8.1}:1 {:>9} {:>10.3} {:>10.3}",
+            "TOTAL", total.frames, total.cr, "", total.pos_err_mean_cm, total.pos_err_max_cm
+        );
+    }
+}
+
+fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    std::fs::write(path, bytes).map_err(|e| io_error(path, e))
+}
+
+fn io_error(path: &Path, error: std::io::Error) -> Error {
+    Error::Io { path: path.display().to_string(), message: error.to_string() }
+}

@@ -1,0 +1,75 @@
+//! Codecs: one trait, a registry keyed by the name the CLI and the web UI both use, and one
+//! module per codec. A codec turns a clip's motion into a parameter blob plus independent
+//! segments; [`stream`] wraps them in the container with the skeleton block.
+
+pub mod importance;
+pub mod lossless;
+pub mod params;
+pub mod skeleton_block;
+pub mod stream;
+pub mod wavelet;
+
+use crate::bitstream::container::{Segment, StreamHeader};
+use crate::error::{Error, Result};
+use crate::model::{Clip, Skeleton};
+use params::{ParamSpec, Params};
+use serde::Serialize;
+
+/// What a codec tells front ends about itself.
+#[derive(Debug, Clone, Serialize)]
+pub struct CodecInfo {
+    pub name: &'static str,
+    pub description: &'static str,
+    /// The one parameter a user moves to trade size for quality.
+    pub knob: &'static str,
+    pub params: Vec<ParamSpec>,
+}
+
+/// A codec's output before it is put into a container.
+#[derive(Debug, Clone)]
+pub struct Encoded {
+    /// Codec-defined parameters the decoder needs (stored once in the header).
+    pub params: Vec<u8>,
+    /// Independently decodable segments covering the clip in frame order.
+    pub segments: Vec<Segment>,
+}
+
+/// Decodes the segments of one stream, in any order.
+pub trait SegmentDecoder {
+    /// Samples (`frame_count × channels`, row-major) of one segment.
+    fn decode_segment(&mut self, first_frame: usize, frame_count: usize, payload: &[u8]) -> Result<Vec<f32>>;
+}
+
+/// A motion codec.
+pub trait Codec: Sync {
+    fn info(&self) -> CodecInfo;
+
+    /// Encodes a clip's motion with validated parameters.
+    fn encode(&self, clip: &Clip, params: &Params) -> Result<Encoded>;
+
+    /// A decoder for a stream with this header and skeleton.
+    fn decoder(&self, skeleton: &Skeleton, header: &StreamHeader) -> Result<Box<dyn SegmentDecoder>>;
+
+    /// Parses front-end parameters (`key=value` pairs) against this codec's declaration.
+    fn params(&self, given: &[(String, String)]) -> Result<Params> {
+        Params::resolve(&self.info().params, given)
+    }
+
+    /// Parses front-end parameters given as a JSON object against this codec's declaration.
+    fn params_from_json(&self, json: &str) -> Result<Params> {
+        Params::resolve_json(&self.info().params, json)
+    }
+}
+
+/// Every registered codec, in the order UIs list them.
+pub fn registry() -> [&'static dyn Codec; 2] {
+    [&wavelet::WaveletCodec, &lossless::LosslessCodec]
+}
+
+/// A codec by its registry name.
+pub fn codec_by_name(name: &str) -> Result<&'static dyn Codec> {
+    registry().into_iter().find(|c| c.info().name == name).ok_or_else(|| {
+        let names: Vec<&str> = registry().iter().map(|c| c.info().name).collect();
+        Error::parameter("codec", format!("unknown codec `{name}`; available: {}", names.join(", ")))
+    })
+}

@@ -1,0 +1,217 @@
+//! The multi-level wavelet driver shared by every filter.
+//!
+//! A filter only describes one analysis/synthesis *step* as lifting on the even (`approx`)
+//! and odd (`detail`) samples of a signal; this module splits, interleaves and repeats that
+//! step, so Haar, D4 and CDF 9/7 share one implementation of the multi-level logic.
+//!
+//! # Coefficient layout (Mallat)
+//! A step on `n` samples leaves `ceil(n/2)` approximation coefficients followed by
+//! `floor(n/2)` detail coefficients. Level `k + 1` works on the approximation prefix left by
+//! level `k`. After `L` levels the buffer holds
+//! `[approx_L | detail_L | detail_{L-1} | … | detail_1]`: approximation first, then detail
+//! bands from coarse to fine. Any length works, odd lengths included; an odd step simply has
+//! one more approximation than detail coefficient.
+//!
+//! # Boundaries
+//! Lifting steps read at most one neighbour beyond their own index. A neighbour outside its
+//! band is reflected onto the band's edge sample. For the symmetric CDF 9/7 this
+//! is exactly whole-sample symmetric extension of the signal (as in JPEG 2000), so no extra
+//! coefficients are needed; for Haar and D4 it is the same reflection applied to their lifting
+//! steps. Every step stays exactly invertible, and unlike periodic extension the slice's first
+//! and last frames are never treated as neighbours — a periodic wrap turns the jump between
+//! them into large detail coefficients, which ALGORITHMS.md measured to lose clearly on
+//! 256-frame slices.
+
+/// One level of a lifting wavelet.
+///
+/// `approx` holds the even samples and `detail` the odd ones (`approx.len()` is
+/// `detail.len()` or one more, and `detail` is never empty); each method transforms them in
+/// place. `inverse_step` must undo `forward_step` exactly (up to rounding).
+pub trait Wavelet {
+    /// Analysis: even/odd samples → approximation/detail coefficients.
+    fn forward_step(&self, approx: &mut [f64], detail: &mut [f64]);
+    /// Synthesis: approximation/detail coefficients → even/odd samples.
+    fn inverse_step(&self, approx: &mut [f64], detail: &mut [f64]);
+}
+
+/// The number of levels a signal of `len` samples supports: steps are repeated while the
+/// approximation still has at least two samples, i.e. `ceil(log2(len))` (0 for 0 or 1).
+pub fn max_levels(len: usize) -> usize {
+    let mut levels = 0;
+    let mut n = len;
+    while n >= 2 {
+        n = n.div_ceil(2);
+        levels += 1;
+    }
+    levels
+}
+
+/// Multi-level forward transform in place into the Mallat layout (see the module docs).
+/// `levels` above [`max_levels`] is clamped to it, so encoder and decoder that pass the same
+/// length and `levels` always agree.
+pub fn forward<W: Wavelet + ?Sized>(wavelet: &W, signal: &mut [f64], levels: usize) {
+    let mut scratch = vec![0.0; signal.len()];
+    for n in level_lengths(signal.len(), levels) {
+        let (head, _) = signal.split_at_mut(n);
+        deinterleave(head, &mut scratch[..n]);
+        let (approx, detail) = scratch[..n].split_at_mut(n.div_ceil(2));
+        wavelet.forward_step(approx, detail);
+        head.copy_from_slice(&scratch[..n]);
+    }
+}
+
+/// Inverse of [`forward`] with the same `levels`.
+pub fn inverse<W: Wavelet + ?Sized>(wavelet: &W, coefficients: &mut [f64], levels: usize) {
+    let mut scratch = vec![0.0; coefficients.len()];
+    for n in level_lengths(coefficients.len(), levels).into_iter().rev() {
+        let (head, _) = coefficients.split_at_mut(n);
+        let (approx, detail) = head.split_at_mut(n.div_ceil(2));
+        wavelet.inverse_step(approx, detail);
+        interleave(head, &mut scratch[..n]);
+        head.copy_from_slice(&scratch[..n]);
+    }
+}
+
+/// Reflects an out-of-band neighbour index onto the nearest edge of a band of `len > 0`
+/// samples (see the module docs); the step functions only ever ask one sample past an edge.
+fn mirror(index: isize, len: usize) -> usize {
+    if index < 0 {
+        0
+    } else {
+        (index as usize).min(len.saturating_sub(1))
+    }
+}
+
+/// One lifting step: `target[i] += Σ weight · source[mirror(i + offset)]` over `taps`.
+pub(crate) fn lift(target: &mut [f64], source: &[f64], taps: &[(isize, f64)]) {
+    if source.is_empty() {
+        return;
+    }
+    for (i, t) in target.iter_mut().enumerate() {
+        let sum: f64 = taps
+            .iter()
+            .map(|&(offset, weight)| {
+                let j = mirror(i as isize + offset, source.len());
+                weight * source.get(j).copied().unwrap_or(0.0)
+            })
+            .sum();
+        *t += sum;
+    }
+}
+
+/// Multiplies every sample of `band` by `factor` (the normalisation after lifting).
+pub(crate) fn scale(band: &mut [f64], factor: f64) {
+    band.iter_mut().for_each(|v| *v *= factor);
+}
+
+/// Input length of each level, finest first.
+fn level_lengths(len: usize, levels: usize) -> Vec<usize> {
+    let mut lengths = Vec::new();
+    let mut n = len;
+    while n >= 2 && lengths.len() < levels {
+        lengths.push(n);
+        n = n.div_ceil(2);
+    }
+    lengths
+}
+
+/// `out = [even samples | odd samples]` of `signal`.
+fn deinterleave(signal: &[f64], out: &mut [f64]) {
+    let half = signal.len().div_ceil(2);
+    for (i, &x) in signal.iter().enumerate() {
+        let slot = if i % 2 == 0 { i / 2 } else { half + i / 2 };
+        if let Some(o) = out.get_mut(slot) {
+            *o = x;
+        }
+    }
+}
+
+/// Inverse of [`deinterleave`].
+fn interleave(split: &[f64], out: &mut [f64]) {
+    let half = split.len().div_ceil(2);
+    for (i, o) in out.iter_mut().enumerate() {
+        let slot = if i % 2 == 0 { i / 2 } else { half + i / 2 };
+        if let Some(&x) = split.get(slot) {
+            *o = x;
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::transform::{Cdf97, Haar, D4};
+
+    /// Deterministic pseudo-random samples in [-1, 1) (xorshift), so failures reproduce.
+    pub(crate) fn noise(len: usize, seed: u64) -> Vec<f64> {
+        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        (0..len)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+            })
+            .collect()
+    }
+
+    /// A smooth, joint-angle-like signal: a few low-frequency sinusoids plus drift.
+    pub(crate) fn smooth(len: usize) -> Vec<f64> {
+        (0..len)
+            .map(|t| {
+                let t = t as f64 / 120.0;
+                30.0 * (2.0 * std::f64::consts::PI * 1.1 * t).sin()
+                    + 8.0 * (2.0 * std::f64::consts::PI * 2.7 * t + 0.4).cos()
+                    + 5.0 * t
+            })
+            .collect()
+    }
+
+    const LENGTHS: [usize; 17] = [1, 2, 3, 4, 5, 6, 7, 9, 17, 63, 64, 65, 127, 128, 129, 256, 1000];
+
+    fn wavelets() -> [(&'static str, &'static dyn Wavelet); 3] {
+        [("haar", &Haar), ("d4", &D4), ("cdf97", &Cdf97)]
+    }
+
+    #[test]
+    fn max_levels_halves_until_one_sample() {
+        assert_eq!(max_levels(0), 0);
+        assert_eq!(max_levels(1), 0);
+        assert_eq!(max_levels(2), 1);
+        assert_eq!(max_levels(3), 2);
+        assert_eq!(max_levels(5), 3);
+        assert_eq!(max_levels(128), 7);
+        assert_eq!(max_levels(129), 8);
+    }
+
+    #[test]
+    fn perfect_reconstruction_every_length_and_level() {
+        for (name, wavelet) in wavelets() {
+            for len in LENGTHS {
+                for signal in [noise(len, len as u64), smooth(len)] {
+                    for levels in 0..=max_levels(len) + 1 {
+                        let mut x = signal.clone();
+                        forward(wavelet, &mut x, levels);
+                        inverse(wavelet, &mut x, levels);
+                        let err =
+                            x.iter().zip(&signal).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                        assert!(err < 1e-9, "{name} len {len} levels {levels}: error {err}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn smooth_signals_concentrate_energy_in_the_approximation() {
+        // Haar (one vanishing moment) and D4 (asymmetric edges) leave more detail energy.
+        for ((name, wavelet), floor) in wavelets().into_iter().zip([0.9, 0.97, 0.99]) {
+            let mut x = smooth(256);
+            let levels = 4;
+            forward(wavelet, &mut x, levels);
+            let approx: f64 = x[..16].iter().map(|v| v * v).sum();
+            let total: f64 = x.iter().map(|v| v * v).sum();
+            assert!(approx / total > floor, "{name}: approximation holds only {}", approx / total);
+        }
+    }
+}

@@ -1,0 +1,92 @@
+/**
+ * The clips the page can open: those the dev server lists from the data folder, and files the
+ * user drops (several at once; `.asf` + `.amc` are paired by the same rule as the listing).
+ */
+import type { ClipSource } from '../codec/codec-protocol.ts';
+import { DEFAULT_AMC_FPS, lookUpMetadata, type ClipMetadataFile } from './clip-metadata.ts';
+import { baseName, pairMotionFiles } from './clip-pairing.ts';
+import type { LibraryIndex, LibraryIndexEntry } from './library-index.ts';
+
+/** A clip the user can pick: where it came from and how to read it. */
+export interface LibraryClip {
+  key: string;
+  label: string;
+  /** Playback rate when the files' own rate is known to be wrong (e.g. a BVH header). */
+  fps: number | null;
+  load(): Promise<ClipSource>;
+}
+
+export const DATA_URL = '/mocap-data/';
+
+export async function fetchLibraryIndex(): Promise<LibraryIndex> {
+  const response = await fetch(`${DATA_URL}index.json`);
+  if (!response.ok) throw new Error(`clip listing failed: HTTP ${response.status}`);
+  return (await response.json()) as LibraryIndex;
+}
+
+export function libraryClips(index: LibraryIndex): LibraryClip[] {
+  return index.clips.map((entry) => ({
+    key: `data:${entry.id}`,
+    label: `${entry.name} (${entry.id})`,
+    fps: entry.fps,
+    load: () => loadIndexedClip(entry),
+  }));
+}
+
+async function loadIndexedClip(entry: LibraryIndexEntry): Promise<ClipSource> {
+  if ('bvh' in entry.files) {
+    return { format: 'bvh', name: entry.name, bvhText: await fetchText(entry.files.bvh), unitCm: entry.unitCm ?? 1 };
+  }
+  const [asfText, amcText] = await Promise.all([fetchText(entry.files.asf), fetchText(entry.files.amc)]);
+  return { format: 'asf-amc', name: entry.name, asfText, amcText, fps: entry.fps ?? DEFAULT_AMC_FPS };
+}
+
+async function fetchText(relativePath: string): Promise<string> {
+  const url = DATA_URL + relativePath.split('/').map(encodeURIComponent).join('/');
+  const response = await fetch(url);
+  if (!response.ok) throw new Error(`${relativePath}: HTTP ${response.status}`);
+  return response.text();
+}
+
+export interface DroppedClips {
+  clips: LibraryClip[];
+  problems: string[];
+}
+
+/**
+ * Clips made from dropped files. Dropped files have no folder, so all ASFs are candidates for
+ * all AMCs. Known CMU file names take their fps/unit from the metadata; a BVH of unknown unit
+ * is read as cm.
+ */
+export function droppedClips(files: readonly File[], metadata: ClipMetadataFile): DroppedClips {
+  const byName = new Map(files.map((file) => [file.name, file]));
+  const { clips, problems } = pairMotionFiles([...byName.keys()]);
+  const ignored = files
+    .filter((file) => !/\.(bvh|asf|amc)$/i.test(file.name))
+    .map((file) => `${file.name}: not a .bvh, .asf or .amc file`);
+  return {
+    problems: [...problems, ...ignored],
+    clips: clips.map((clip) => {
+      const meta = lookUpMetadata(metadata, baseName(clip.id));
+      const fileOf = (name: string): File => byName.get(name)!;
+      return {
+        key: `drop:${clip.id}:${fileOf(clip.id).lastModified}`,
+        label: `${clip.name} (dropped)`,
+        fps: meta?.fps ?? null,
+        load: async (): Promise<ClipSource> => {
+          if ('bvh' in clip.files) {
+            return { format: 'bvh', name: clip.name, bvhText: await fileOf(clip.files.bvh).text(), unitCm: meta?.unitCm ?? 1 };
+          }
+          const [asfText, amcText] = await Promise.all([fileOf(clip.files.asf).text(), fileOf(clip.files.amc).text()]);
+          return { format: 'asf-amc', name: clip.name, asfText, amcText, fps: meta?.fps ?? DEFAULT_AMC_FPS };
+        },
+      };
+    }),
+  };
+}
+
+export async function fetchClipMetadata(): Promise<ClipMetadataFile> {
+  const response = await fetch('/cmu-clip-metadata.json');
+  if (!response.ok) return { clips: {} };
+  return (await response.json()) as ClipMetadataFile;
+}

@@ -1,0 +1,24 @@
+/** Shape of `/mocap-data/index.json`, written by the dev server and read by the page. */
+import type { ClipFiles, ClipFormat } from './clip-pairing.ts';
+
+export interface LibraryIndexEntry {
+  /** Path of the motion file relative to the data folder. */
+  id: string;
+  name: string;
+  format: ClipFormat;
+  /** Paths relative to the data folder, fetched as `/mocap-data/<path>`. */
+  files: ClipFiles;
+  fps: number | null;
+  /** Centimetres per BVH file unit; null means "use the file's unit as is" (AMC: the ASF says). */
+  unitCm: number | null;
+}
+
+export interface LibraryIndex {
+  /** Absolute path of the served folder, or null when there is none. */
+  dataDir: string | null;
+  clips: LibraryIndexEntry[];
+  /** Why there are no clips, and what to do about it. */
+  message?: string;
+  /** Files that were found but could not be paired, e.g. an AMC without its ASF. */
+  problems?: string[];
+}

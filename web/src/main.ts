@@ -1,0 +1,4 @@
+/** Entry point of the web app. */
+import { startFirstPage } from './playground/first-page.ts';
+
+startFirstPage(document);
