@@ -5,7 +5,7 @@
 //! Throughput is in frames, so criterion prints frames/s; µs/frame = 1e6 / that.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use mocap_codec::codec::{codec_by_name, registry, stream};
+use mocap_codec::codec::{codec_by_name, registry, stream, Resources};
 use mocap_codec::model::Clip;
 use mocap_codec::parse::{load_clip, LoadOptions};
 use std::hint::black_box;
@@ -32,16 +32,25 @@ fn codecs(c: &mut Criterion) {
         let mut group = c.benchmark_group(clip.name.clone());
         group.throughput(Throughput::Elements(clip.motion.frame_count() as u64));
         group.sample_size(20);
-        group.bench_function("reference/copy-raw-f32", |b| b.iter(|| black_box(clip.motion.data.clone())));
+        group.bench_function("reference/copy-raw-f32", |b| {
+            b.iter(|| black_box(clip.motion.data.clone()))
+        });
         for codec in registry() {
             let name = codec.info().name;
-            let params = codec_by_name(name).and_then(|c| c.params(&[])).expect("default parameters are valid");
-            let bytes = stream::encode_clip(&clip, name, &params).expect("encode");
+            let params = codec_by_name(name)
+                .and_then(|c| c.params(&[]))
+                .expect("default parameters are valid");
+            let resources = Resources::default();
+            let bytes = stream::encode_clip(&clip, name, &params, &resources).expect("encode");
             group.bench_with_input(BenchmarkId::new("encode", name), &clip, |b, clip| {
-                b.iter(|| stream::encode_clip(black_box(clip), name, &params).expect("encode"))
+                b.iter(|| {
+                    stream::encode_clip(black_box(clip), name, &params, &resources).expect("encode")
+                })
             });
             group.bench_with_input(BenchmarkId::new("decode", name), &bytes, |b, bytes| {
-                b.iter(|| stream::decode_stream("bench", black_box(bytes)).expect("decode"))
+                b.iter(|| {
+                    stream::decode_stream("bench", black_box(bytes), &resources).expect("decode")
+                })
             });
         }
         group.finish();

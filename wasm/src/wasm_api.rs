@@ -5,7 +5,7 @@
 //! message (`lastPanicMessage()`) and logs it, so the page can say what happened instead of
 //! showing a bare `unreachable` trap.
 
-use crate::codec::{codec_by_name, registry, stream, CodecInfo};
+use crate::codec::{codec_by_name, registry, stream, CodecInfo, Resources};
 use crate::error::Error;
 use crate::eval::{evaluate, Evaluation};
 use crate::model::{self, Kinematics};
@@ -58,7 +58,12 @@ impl WasmClip {
 
     /// Parses an ASF skeleton and an AMC motion at `fps` frames per second.
     #[wasm_bindgen(js_name = fromAsfAmc)]
-    pub fn from_asf_amc(name: &str, asf_text: &str, amc_text: &str, fps: f64) -> Result<WasmClip, JsError> {
+    pub fn from_asf_amc(
+        name: &str,
+        asf_text: &str,
+        amc_text: &str,
+        fps: f64,
+    ) -> Result<WasmClip, JsError> {
         let load = || {
             let skeleton = parse_asf(&format!("{name}.asf"), asf_text)?;
             let motion = parse_amc(&format!("{name}.amc"), amc_text, &skeleton, fps)?;
@@ -143,7 +148,7 @@ pub fn codec_list() -> String {
 pub fn encode_clip(clip: &WasmClip, codec: &str, params_json: &str) -> Result<Vec<u8>, JsError> {
     let run = || {
         let params = codec_by_name(codec)?.params_from_json(params_json)?;
-        stream::encode_clip(&clip.clip, codec, &params)
+        stream::encode_clip(&clip.clip, codec, &params, &Resources::default())
     };
     run().map_err(js_error)
 }
@@ -151,7 +156,9 @@ pub fn encode_clip(clip: &WasmClip, codec: &str, params_json: &str) -> Result<Ve
 /// Decodes a stream produced by any registered codec.
 #[wasm_bindgen(js_name = decodeStream)]
 pub fn decode_stream(bytes: &[u8]) -> Result<WasmClip, JsError> {
-    stream::decode_stream("decoded", bytes).map(|clip| WasmClip { clip }).map_err(js_error)
+    stream::decode_stream("decoded", bytes, &Resources::default())
+        .map(|clip| WasmClip { clip })
+        .map_err(js_error)
 }
 
 /// Result of [`evaluate_codec`].
@@ -178,10 +185,14 @@ impl WasmEvaluation {
 
 /// Encodes, decodes and measures a clip in one call.
 #[wasm_bindgen(js_name = evaluateCodec)]
-pub fn evaluate_codec(clip: &WasmClip, codec: &str, params_json: &str) -> Result<WasmEvaluation, JsError> {
+pub fn evaluate_codec(
+    clip: &WasmClip,
+    codec: &str,
+    params_json: &str,
+) -> Result<WasmEvaluation, JsError> {
     let run = || {
         let params = codec_by_name(codec)?.params_from_json(params_json)?;
-        evaluate(&clip.clip, codec, &params)
+        evaluate(&clip.clip, codec, &params, &Resources::default())
     };
     run().map(|evaluation| WasmEvaluation { evaluation }).map_err(js_error)
 }

@@ -3,33 +3,51 @@
 
 mod common;
 
-use mocap_codec::codec::{codec_by_name, stream};
+use mocap_codec::codec::{codec_by_name, stream, Resources};
 use mocap_codec::eval::{evaluate, EvalReport, Totals};
 use mocap_codec::model::Clip;
 use mocap_codec::Error;
 
 fn params(codec: &str, pairs: &[(&str, &str)]) -> mocap_codec::codec::params::Params {
-    let given: Vec<(String, String)> = pairs.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+    let given: Vec<(String, String)> =
+        pairs.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
     codec_by_name(codec).and_then(|c| c.params(&given)).expect("valid parameters")
 }
 
 fn amc_clips() -> Vec<Clip> {
-    common::all_shared_clips().iter().filter(|p| p.ends_with(".amc")).map(|p| common::load_shared_clip(p)).collect()
+    common::all_shared_clips()
+        .iter()
+        .filter(|p| p.ends_with(".amc"))
+        .map(|p| common::load_shared_clip(p))
+        .collect()
 }
 
 fn eval(clip: &Clip, codec: &str, pairs: &[(&str, &str)]) -> EvalReport {
-    evaluate(clip, codec, &params(codec, pairs)).unwrap_or_else(|e| panic!("{}: {e}", clip.name)).report
+    evaluate(clip, codec, &params(codec, pairs), &Resources::default())
+        .unwrap_or_else(|e| panic!("{}: {e}", clip.name))
+        .report
 }
 
 #[test]
 fn lossless_reproduces_every_sample_of_every_clip() {
     for path in common::all_shared_clips() {
         let clip = common::load_shared_clip(&path);
-        let bytes = stream::encode_clip(&clip, "lossless", &params("lossless", &[])).expect("encode");
-        let decoded = stream::decode_stream(&clip.name, &bytes).expect("decode");
+        let bytes =
+            stream::encode_clip(&clip, "lossless", &params("lossless", &[]), &Resources::default())
+                .expect("encode");
+        let decoded =
+            stream::decode_stream(&clip.name, &bytes, &Resources::default()).expect("decode");
         assert_eq!(decoded.skeleton, clip.skeleton, "{path}: skeleton block");
-        let same = decoded.motion.data.iter().zip(&clip.motion.data).all(|(a, b)| a.to_bits() == b.to_bits());
-        assert!(same && decoded.motion.data.len() == clip.motion.data.len(), "{path}: samples differ");
+        let same = decoded
+            .motion
+            .data
+            .iter()
+            .zip(&clip.motion.data)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(
+            same && decoded.motion.data.len() == clip.motion.data.len(),
+            "{path}: samples differ"
+        );
         assert!(bytes.len() < clip.motion.data.len() * 4, "{path}: lossless larger than raw");
     }
 }
@@ -38,11 +56,19 @@ fn lossless_reproduces_every_sample_of_every_clip() {
 fn wavelet_error_falls_and_size_grows_with_alpha() {
     for path in ["asf-amc/02/02_01.amc", "asf-amc/61/61_06.amc", "bvh/94_01.bvh"] {
         let clip = common::load_shared_clip(path);
-        let reports: Vec<EvalReport> =
-            ["0.01", "0.03", "0.1", "0.3"].iter().map(|a| eval(&clip, "wavelet", &[("alpha", a)])).collect();
+        let reports: Vec<EvalReport> = ["0.01", "0.03", "0.1", "0.3"]
+            .iter()
+            .map(|a| eval(&clip, "wavelet", &[("alpha", a)]))
+            .collect();
         for pair in reports.windows(2) {
-            assert!(pair[1].payload_bytes > pair[0].payload_bytes, "{path}: size must grow with alpha");
-            assert!(pair[1].pos_err_mean_cm < pair[0].pos_err_mean_cm, "{path}: error must fall with alpha");
+            assert!(
+                pair[1].payload_bytes > pair[0].payload_bytes,
+                "{path}: size must grow with alpha"
+            );
+            assert!(
+                pair[1].pos_err_mean_cm < pair[0].pos_err_mean_cm,
+                "{path}: error must fall with alpha"
+            );
         }
     }
 }
@@ -61,12 +87,19 @@ fn wavelet_at_full_alpha_and_fine_quantisation_is_near_lossless() {
 fn wavelet_reaches_25_to_1_at_one_centimetre_on_the_shared_set() {
     let clips = amc_clips();
     assert!(clips.len() >= 15, "expected the 15 shared AMC clips");
-    let reports: Vec<EvalReport> = clips.iter().map(|c| eval(c, "wavelet", &[("alpha", OPERATING_ALPHA)])).collect();
+    let reports: Vec<EvalReport> =
+        clips.iter().map(|c| eval(c, "wavelet", &[("alpha", OPERATING_ALPHA)])).collect();
     let total = Totals::of(&reports);
     assert!(total.cr >= 25.0, "total CR {:.1}:1", total.cr);
     assert!(total.pos_err_mean_cm <= 1.0, "mean error {:.3} cm", total.pos_err_mean_cm);
     for r in &reports {
-        assert!(r.pos_err_max_cm < 15.0, "{}: worst joint error {:.2} cm at {}", r.clip, r.pos_err_max_cm, r.pos_err_max_joint);
+        assert!(
+            r.pos_err_max_cm < 15.0,
+            "{}: worst joint error {:.2} cm at {}",
+            r.clip,
+            r.pos_err_max_cm,
+            r.pos_err_max_joint
+        );
     }
 }
 
@@ -92,15 +125,26 @@ fn baseline_weightings_run_and_differ() {
 fn damaged_streams_give_typed_errors() {
     let clip = common::load_shared_clip("asf-amc/09/09_06.amc");
     for codec in ["wavelet", "lossless"] {
-        let bytes = stream::encode_clip(&clip, codec, &params(codec, &[])).expect("encode");
+        let bytes = stream::encode_clip(&clip, codec, &params(codec, &[]), &Resources::default())
+            .expect("encode");
         for cut in (0..bytes.len()).step_by((bytes.len() / 97).max(1)) {
-            assert!(stream::decode_stream("cut", &bytes[..cut]).is_err(), "{codec}: truncated at {cut} decoded");
+            assert!(
+                stream::decode_stream("cut", &bytes[..cut], &Resources::default()).is_err(),
+                "{codec}: truncated at {cut} decoded"
+            );
         }
         for at in (0..bytes.len()).step_by((bytes.len() / 211).max(1)) {
             let mut damaged = bytes.clone();
             damaged[at] ^= 0x5A;
-            match stream::decode_stream("flipped", &damaged) {
-                Err(Error::Corrupt { .. } | Error::Truncated { .. } | Error::Malformed { .. } | Error::FutureVersion { .. } | Error::Limit { .. } | Error::InvalidParameter { .. }) => {}
+            match stream::decode_stream("flipped", &damaged, &Resources::default()) {
+                Err(
+                    Error::Corrupt { .. }
+                    | Error::Truncated { .. }
+                    | Error::Malformed { .. }
+                    | Error::FutureVersion { .. }
+                    | Error::Limit { .. }
+                    | Error::InvalidParameter { .. },
+                ) => {}
                 Err(other) => panic!("{codec}: byte {at}: unexpected error kind {other:?}"),
                 Ok(_) => panic!("{codec}: flipped byte {at} went undetected"),
             }

@@ -170,7 +170,7 @@ fn assert_same_skeleton(a: &Skeleton, b: &Skeleton, offset_tolerance: f64) {
             x.offset,
             y.offset
         );
-        assert!(x.axis.conjugate().mul(y.axis).angle() < 1e-9, "{}: axis", x.name);
+        assert!(x.axis.conjugate().compose(y.axis).angle() < 1e-9, "{}: axis", x.name);
     }
     assert_eq!((a.angle_unit, a.source), (b.angle_unit, b.source));
     assert!((a.unit_cm - b.unit_cm).abs() <= 1e-12 * a.unit_cm);

@@ -29,7 +29,9 @@ impl LengthMeasure {
         match name {
             "bone" => Ok(LengthMeasure::Bone),
             "limb" => Ok(LengthMeasure::Limb),
-            other => Err(crate::Error::parameter("length", format!("unknown length measure `{other}`"))),
+            other => {
+                Err(crate::Error::parameter("length", format!("unknown length measure `{other}`")))
+            }
         }
     }
 }
@@ -62,7 +64,12 @@ impl ChannelImportance {
                 }
             })
             .collect();
-        ChannelImportance { channels, bone, longest_bone, to_radians: skeleton.angle_unit.to_radians() }
+        ChannelImportance {
+            channels,
+            bone,
+            longest_bone,
+            to_radians: skeleton.angle_unit.to_radians(),
+        }
     }
 
     /// The channel's joint length over the longest such length (thesis ch. 3, l_i). Root

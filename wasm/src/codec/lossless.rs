@@ -5,7 +5,7 @@
 //! sign and exponent changes) and the differences are entropy coded.
 
 use super::params::{ParamKind, ParamSpec, Params};
-use super::{Codec, CodecInfo, Encoded, SegmentDecoder};
+use super::{Codec, CodecInfo, Encoded, Resources, SegmentDecoder};
 use crate::bitstream::container::{Segment, StreamHeader};
 use crate::entropy::{decode_coefficients, encode_coefficients};
 use crate::error::{Error, Result};
@@ -17,17 +17,24 @@ impl Codec for LosslessCodec {
     fn info(&self) -> CodecInfo {
         CodecInfo {
             name: "lossless",
-            description: "Exact reference: frame-to-frame differences of the float bits, entropy coded.",
+            description:
+                "Exact reference: frame-to-frame differences of the float bits, entropy coded.",
             knob: "segment",
             params: vec![ParamSpec {
                 name: "segment",
-                kind: ParamKind::Number { default: 1024.0, min: 1.0, max: 65536.0, step: 1.0, integer: true },
+                kind: ParamKind::Number {
+                    default: 1024.0,
+                    min: 1.0,
+                    max: 65536.0,
+                    step: 1.0,
+                    integer: true,
+                },
                 description: "Frames per independently decodable segment.",
             }],
         }
     }
 
-    fn encode(&self, clip: &Clip, params: &Params) -> Result<Encoded> {
+    fn encode(&self, clip: &Clip, params: &Params, _resources: &Resources) -> Result<Encoded> {
         let segment_frames = params.number("segment")? as usize;
         let motion = &clip.motion;
         let (frames, channels) = (motion.frame_count(), motion.channels);
@@ -44,13 +51,22 @@ impl Codec for LosslessCodec {
                     previous = bits;
                 }
             }
-            segments.push(Segment { first_frame: first as u32, frame_count: len as u32, payload: encode_coefficients(&deltas) });
+            segments.push(Segment {
+                first_frame: first as u32,
+                frame_count: len as u32,
+                payload: encode_coefficients(&deltas),
+            });
             first += len;
         }
         Ok(Encoded { params: Vec::new(), segments })
     }
 
-    fn decoder(&self, skeleton: &Skeleton, _header: &StreamHeader) -> Result<Box<dyn SegmentDecoder>> {
+    fn decoder(
+        &self,
+        skeleton: &Skeleton,
+        _header: &StreamHeader,
+        _resources: &Resources,
+    ) -> Result<Box<dyn SegmentDecoder>> {
         Ok(Box::new(LosslessDecoder { channels: skeleton.channel_count() }))
     }
 }
@@ -60,7 +76,12 @@ struct LosslessDecoder {
 }
 
 impl SegmentDecoder for LosslessDecoder {
-    fn decode_segment(&mut self, _first_frame: usize, frame_count: usize, payload: &[u8]) -> Result<Vec<f32>> {
+    fn decode_segment(
+        &mut self,
+        _first_frame: usize,
+        frame_count: usize,
+        payload: &[u8],
+    ) -> Result<Vec<f32>> {
         let count = frame_count
             .checked_mul(self.channels)
             .ok_or_else(|| Error::Corrupt { what: "segment size overflows".into() })?;

@@ -25,6 +25,12 @@ pub struct CodecInfo {
     pub params: Vec<ParamSpec>,
 }
 
+/// Data a codec may need beyond the clip and its parameters: loaded once by a front end and
+/// shared by every encode and decode (the thesis's primitive database lives on the client).
+/// Codecs that need nothing ignore it.
+#[derive(Debug, Clone, Default)]
+pub struct Resources {}
+
 /// A codec's output before it is put into a container.
 #[derive(Debug, Clone)]
 pub struct Encoded {
@@ -37,7 +43,12 @@ pub struct Encoded {
 /// Decodes the segments of one stream, in any order.
 pub trait SegmentDecoder {
     /// Samples (`frame_count × channels`, row-major) of one segment.
-    fn decode_segment(&mut self, first_frame: usize, frame_count: usize, payload: &[u8]) -> Result<Vec<f32>>;
+    fn decode_segment(
+        &mut self,
+        first_frame: usize,
+        frame_count: usize,
+        payload: &[u8],
+    ) -> Result<Vec<f32>>;
 }
 
 /// A motion codec.
@@ -45,10 +56,15 @@ pub trait Codec: Sync {
     fn info(&self) -> CodecInfo;
 
     /// Encodes a clip's motion with validated parameters.
-    fn encode(&self, clip: &Clip, params: &Params) -> Result<Encoded>;
+    fn encode(&self, clip: &Clip, params: &Params, resources: &Resources) -> Result<Encoded>;
 
     /// A decoder for a stream with this header and skeleton.
-    fn decoder(&self, skeleton: &Skeleton, header: &StreamHeader) -> Result<Box<dyn SegmentDecoder>>;
+    fn decoder(
+        &self,
+        skeleton: &Skeleton,
+        header: &StreamHeader,
+        resources: &Resources,
+    ) -> Result<Box<dyn SegmentDecoder>>;
 
     /// Parses front-end parameters (`key=value` pairs) against this codec's declaration.
     fn params(&self, given: &[(String, String)]) -> Result<Params> {
@@ -70,6 +86,9 @@ pub fn registry() -> [&'static dyn Codec; 2] {
 pub fn codec_by_name(name: &str) -> Result<&'static dyn Codec> {
     registry().into_iter().find(|c| c.info().name == name).ok_or_else(|| {
         let names: Vec<&str> = registry().iter().map(|c| c.info().name).collect();
-        Error::parameter("codec", format!("unknown codec `{name}`; available: {}", names.join(", ")))
+        Error::parameter(
+            "codec",
+            format!("unknown codec `{name}`; available: {}", names.join(", ")),
+        )
     })
 }

@@ -51,7 +51,10 @@ impl Params {
         for (name, text) in given {
             let spec = specs.iter().find(|s| s.name == name).ok_or_else(|| {
                 let known: Vec<&str> = specs.iter().map(|s| s.name).collect();
-                Error::parameter(name, format!("unknown parameter; this codec takes: {}", known.join(", ")))
+                Error::parameter(
+                    name,
+                    format!("unknown parameter; this codec takes: {}", known.join(", ")),
+                )
             })?;
             values.insert(name.clone(), parse_value(spec, text.trim())?);
         }
@@ -105,7 +108,10 @@ fn parse_value(spec: &ParamSpec, text: &str) -> Result<ParamValue> {
                 .parse()
                 .map_err(|_| Error::parameter(spec.name, format!("`{text}` is not a number")))?;
             if !value.is_finite() || value < *min || value > *max {
-                return Err(Error::parameter(spec.name, format!("{value} is outside [{min}, {max}]")));
+                return Err(Error::parameter(
+                    spec.name,
+                    format!("{value} is outside [{min}, {max}]"),
+                ));
             }
             if *integer && value.fract() != 0.0 {
                 return Err(Error::parameter(spec.name, format!("{value} must be a whole number")));
@@ -116,7 +122,10 @@ fn parse_value(spec: &ParamSpec, text: &str) -> Result<ParamValue> {
             if choices.contains(&text) {
                 Ok(ParamValue::Choice(text.to_string()))
             } else {
-                Err(Error::parameter(spec.name, format!("`{text}` is not one of {}", choices.join(", "))))
+                Err(Error::parameter(
+                    spec.name,
+                    format!("`{text}` is not one of {}", choices.join(", ")),
+                ))
             }
         }
     }
@@ -130,15 +139,31 @@ mod tests {
         vec![
             ParamSpec {
                 name: "alpha",
-                kind: ParamKind::Number { default: 0.1, min: 0.001, max: 1.0, step: 0.001, integer: false },
+                kind: ParamKind::Number {
+                    default: 0.1,
+                    min: 0.001,
+                    max: 1.0,
+                    step: 0.001,
+                    integer: false,
+                },
                 description: "",
             },
             ParamSpec {
                 name: "window",
-                kind: ParamKind::Number { default: 256.0, min: 8.0, max: 4096.0, step: 1.0, integer: true },
+                kind: ParamKind::Number {
+                    default: 256.0,
+                    min: 8.0,
+                    max: 4096.0,
+                    step: 1.0,
+                    integer: true,
+                },
                 description: "",
             },
-            ParamSpec { name: "weights", kind: ParamKind::Choice { default: "a", choices: vec!["a", "b"] }, description: "" },
+            ParamSpec {
+                name: "weights",
+                kind: ParamKind::Choice { default: "a", choices: vec!["a", "b"] },
+                description: "",
+            },
         ]
     }
 
@@ -153,7 +178,10 @@ mod tests {
     #[test]
     fn rejects_unknown_out_of_range_and_fractional() {
         let s = specs();
-        assert!(matches!(Params::resolve(&s, &[("beta".into(), "1".into())]), Err(Error::InvalidParameter { .. })));
+        assert!(matches!(
+            Params::resolve(&s, &[("beta".into(), "1".into())]),
+            Err(Error::InvalidParameter { .. })
+        ));
         assert!(Params::resolve(&s, &[("alpha".into(), "2".into())]).is_err());
         assert!(Params::resolve(&s, &[("alpha".into(), "NaN".into())]).is_err());
         assert!(Params::resolve(&s, &[("window".into(), "100.5".into())]).is_err());

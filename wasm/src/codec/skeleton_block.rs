@@ -11,7 +11,8 @@ use crate::model::{Kinematics, Skeleton};
 pub const MAX_JOINTS: usize = 1024;
 
 pub fn write_skeleton(skeleton: &Skeleton) -> Result<Vec<u8>> {
-    serde_json::to_vec(skeleton).map_err(|e| Error::Unsupported { what: format!("skeleton cannot be serialised: {e}") })
+    serde_json::to_vec(skeleton)
+        .map_err(|e| Error::Unsupported { what: format!("skeleton cannot be serialised: {e}") })
 }
 
 /// Reads and validates a skeleton block (hierarchy order, channel/rotation consistency).
@@ -20,14 +21,18 @@ pub fn read_skeleton(bytes: &[u8]) -> Result<Skeleton> {
         .map_err(|e| Error::Corrupt { what: format!("skeleton block: {e}") })?;
     Error::check_limit("skeleton joints", skeleton.joints.len() as u64, MAX_JOINTS as u64)?;
     if !(skeleton.unit_cm.is_finite() && skeleton.unit_cm > 0.0) {
-        return Err(Error::Corrupt { what: "skeleton block: unit must be a positive length".into() });
+        return Err(Error::Corrupt {
+            what: "skeleton block: unit must be a positive length".into(),
+        });
     }
     let finite = skeleton.joints.iter().all(|j| {
-        j.offset.iter().all(|v| v.is_finite()) && [j.axis.w, j.axis.x, j.axis.y, j.axis.z].iter().all(|v| v.is_finite())
+        j.offset.iter().all(|v| v.is_finite())
+            && [j.axis.w, j.axis.x, j.axis.y, j.axis.z].iter().all(|v| v.is_finite())
     });
     if !finite {
         return Err(Error::Corrupt { what: "skeleton block: non-finite offset or axis".into() });
     }
-    Kinematics::new(&skeleton).map_err(|e| Error::Corrupt { what: format!("skeleton block: {e}") })?;
+    Kinematics::new(&skeleton)
+        .map_err(|e| Error::Corrupt { what: format!("skeleton block: {e}") })?;
     Ok(skeleton)
 }

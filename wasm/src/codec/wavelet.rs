@@ -25,7 +25,7 @@
 
 use super::importance::{ChannelImportance, LengthMeasure};
 use super::params::{ParamKind, ParamSpec, Params};
-use super::{Codec, CodecInfo, Encoded, SegmentDecoder};
+use super::{Codec, CodecInfo, Encoded, Resources, SegmentDecoder};
 use crate::bitstream::bytes::{ByteReader, ByteWriter};
 use crate::bitstream::container::{Segment, StreamHeader};
 use crate::entropy::{decode_coefficients, encode_coefficients};
@@ -107,7 +107,7 @@ impl Codec for WaveletCodec {
         }
     }
 
-    fn encode(&self, clip: &Clip, params: &Params) -> Result<Encoded> {
+    fn encode(&self, clip: &Clip, params: &Params, _resources: &Resources) -> Result<Encoded> {
         let settings = Settings::from_params(params)?;
         let motion = &clip.motion;
         let importance = ChannelImportance::new(&clip.skeleton, settings.length);
@@ -138,13 +138,22 @@ impl Codec for WaveletCodec {
         Ok(Encoded { params: blob.into_bytes(), segments })
     }
 
-    fn decoder(&self, skeleton: &Skeleton, header: &StreamHeader) -> Result<Box<dyn SegmentDecoder>> {
+    fn decoder(
+        &self,
+        skeleton: &Skeleton,
+        header: &StreamHeader,
+        _resources: &Resources,
+    ) -> Result<Box<dyn SegmentDecoder>> {
         let mut reader = ByteReader::new(&header.params);
         let version = reader.u8("wavelet layout version")?;
         if version != LAYOUT_VERSION {
-            return Err(Error::FutureVersion { found: version as u32, supported: LAYOUT_VERSION as u32 });
+            return Err(Error::FutureVersion {
+                found: version as u32,
+                supported: LAYOUT_VERSION as u32,
+            });
         }
-        let rotation: Vec<bool> = skeleton.channels().iter().map(|c| c.kind.is_rotation()).collect();
+        let rotation: Vec<bool> =
+            skeleton.channels().iter().map(|c| c.kind.is_rotation()).collect();
         Ok(Box::new(WaveletDecoder { rotation, half_turn: skeleton.angle_unit.half_turn() }))
     }
 }
@@ -210,7 +219,12 @@ impl SliceLayout {
     }
 }
 
-fn encode_slice(slices: &[&[f64]], settings: &Settings, importance: &ChannelImportance, norms: &mut NormCache) -> Vec<u8> {
+fn encode_slice(
+    slices: &[&[f64]],
+    settings: &Settings,
+    importance: &ChannelImportance,
+    norms: &mut NormCache,
+) -> Vec<u8> {
     let layout = SliceLayout::new(slices.first().map_or(0, |s| s.len()));
     let weights: Vec<f64> = (0..slices.len())
         .map(|c| match settings.weights {
@@ -255,7 +269,13 @@ pub fn allocate(budget: usize, weights: &[f64], min_each: usize, cap: usize) -> 
         let total: f64 = open.iter().map(|&c| weights[c].max(0.0)).sum();
         let shares: Vec<f64> = open
             .iter()
-            .map(|&c| if total > 0.0 { left as f64 * weights[c].max(0.0) / total } else { left as f64 / open.len() as f64 })
+            .map(|&c| {
+                if total > 0.0 {
+                    left as f64 * weights[c].max(0.0) / total
+                } else {
+                    left as f64 / open.len() as f64
+                }
+            })
             .collect();
         let mut given = 0;
         let mut remainders = Vec::with_capacity(open.len());
@@ -359,25 +379,37 @@ struct WaveletDecoder {
 }
 
 impl SegmentDecoder for WaveletDecoder {
-    fn decode_segment(&mut self, _first_frame: usize, frame_count: usize, payload: &[u8]) -> Result<Vec<f32>> {
+    fn decode_segment(
+        &mut self,
+        _first_frame: usize,
+        frame_count: usize,
+        payload: &[u8],
+    ) -> Result<Vec<f32>> {
         let channels = self.rotation.len();
         let mut reader = ByteReader::new(payload);
         let mut steps = Vec::with_capacity(channels);
         for _ in 0..channels {
             let exponent = reader.signed_varint("wavelet step exponent")?;
             if !(-4000..=4000).contains(&exponent) {
-                return Err(Error::Corrupt { what: format!("wavelet step exponent {exponent} out of range") });
+                return Err(Error::Corrupt {
+                    what: format!("wavelet step exponent {exponent} out of range"),
+                });
             }
             steps.push(step_from_exponent(exponent as i32));
         }
         let layout = SliceLayout::new(frame_count);
-        let count = layout.padded.checked_mul(channels).ok_or_else(|| Error::Corrupt { what: "segment size overflows".into() })?;
+        let count = layout
+            .padded
+            .checked_mul(channels)
+            .ok_or_else(|| Error::Corrupt { what: "segment size overflows".into() })?;
         let rest = reader.raw(reader.remaining(), "wavelet coefficients")?;
         let quantised = decode_coefficients(rest, count)?;
         let mut samples = vec![0f32; frame_count * channels];
         for (c, step) in steps.iter().enumerate() {
-            let mut signal: Vec<f64> =
-                quantised[c * layout.padded..(c + 1) * layout.padded].iter().map(|&q| q as f64 * step).collect();
+            let mut signal: Vec<f64> = quantised[c * layout.padded..(c + 1) * layout.padded]
+                .iter()
+                .map(|&q| q as f64 * step)
+                .collect();
             transform::inverse(&D4, &mut signal, layout.levels);
             signal.truncate(frame_count);
             if self.rotation[c] {
@@ -430,10 +462,19 @@ mod tests {
         assert_eq!((tail.levels, tail.padded, tail.approx), (5, 128, 4));
         let short = SliceLayout::new(3);
         assert_eq!((short.levels, short.padded), (0, 3));
-        assert_eq!(SliceLayout::new(5).extend(&[0.0, 1.0, 2.0, 3.0, 4.0]), vec![0.0, 1.0, 2.0, 3.0, 4.0, 3.0]);
-        assert_eq!(SliceLayout { len: 3, padded: 8, levels: 3, approx: 1 }.extend(&[0.0, 1.0, 2.0]), vec![0.0, 1.0, 2.0, 1.0, 0.0, 1.0, 2.0, 1.0]);
+        assert_eq!(
+            SliceLayout::new(5).extend(&[0.0, 1.0, 2.0, 3.0, 4.0]),
+            vec![0.0, 1.0, 2.0, 3.0, 4.0, 3.0]
+        );
+        assert_eq!(
+            SliceLayout { len: 3, padded: 8, levels: 3, approx: 1 }.extend(&[0.0, 1.0, 2.0]),
+            vec![0.0, 1.0, 2.0, 1.0, 0.0, 1.0, 2.0, 1.0]
+        );
         assert_eq!(SliceLayout::new(6).extend(&[7.0; 6]).len(), 6);
         assert_eq!(SliceLayout::new(11).padded, 12);
-        assert_eq!(SliceLayout { len: 1, padded: 4, levels: 2, approx: 1 }.extend(&[5.0]), vec![5.0; 4]);
+        assert_eq!(
+            SliceLayout { len: 1, padded: 4, levels: 2, approx: 1 }.extend(&[5.0]),
+            vec![5.0; 4]
+        );
     }
 }

@@ -61,7 +61,8 @@ pub fn compare(original: &Clip, decoded: &Clip) -> Result<ErrorReport> {
         return Err(Error::parameter("decoded", "skeletons have different joint counts"));
     }
     let joints = skeleton.joints.len();
-    let rotating: Vec<bool> = skeleton.joints.iter().map(|j| j.rotation_channels().next().is_some()).collect();
+    let rotating: Vec<bool> =
+        skeleton.joints.iter().map(|j| j.rotation_channels().next().is_some()).collect();
     let unit = skeleton.unit_cm;
     let to_rad_a = skeleton.angle_unit.to_radians();
     let to_rad_b = decoded.skeleton.angle_unit.to_radians();
@@ -82,7 +83,9 @@ pub fn compare(original: &Clip, decoded: &Clip) -> Result<ErrorReport> {
             pos_max[j] = pos_max[j].max(e);
             vertex_errors.push(vertex_error(&pa, &pb, j, vertex) * unit);
             if rotating[j] {
-                let angle = local_rotation(&pa, skeleton, j).angle_to(local_rotation(&pb, skeleton, j)).to_degrees();
+                let angle = local_rotation(&pa, skeleton, j)
+                    .angle_to(local_rotation(&pb, skeleton, j))
+                    .to_degrees();
                 rot_sum[j] += angle;
                 rot_max = rot_max.max(angle);
             }
@@ -92,7 +95,10 @@ pub fn compare(original: &Clip, decoded: &Clip) -> Result<ErrorReport> {
     let samples = frames * joints.max(1) as f64;
     let rotating_count = rotating.iter().filter(|&&r| r).count().max(1) as f64;
     let (max_joint, max_value) =
-        pos_max.iter().enumerate().fold((0, 0.0f64), |best, (j, &v)| if v > best.1 { (j, v) } else { best });
+        pos_max
+            .iter()
+            .enumerate()
+            .fold((0, 0.0f64), |best, (j, &v)| if v > best.1 { (j, v) } else { best });
     let per_joint = skeleton
         .joints
         .iter()
@@ -109,7 +115,11 @@ pub fn compare(original: &Clip, decoded: &Clip) -> Result<ErrorReport> {
         pos_err_mean_cm: pos_sum.iter().sum::<f64>() / samples,
         pos_err_rms_cm: (sum_sq / samples).sqrt(),
         pos_err_max_cm: max_value,
-        pos_err_max_joint: skeleton.joints.get(max_joint).map(|j| j.name.clone()).unwrap_or_default(),
+        pos_err_max_joint: skeleton
+            .joints
+            .get(max_joint)
+            .map(|j| j.name.clone())
+            .unwrap_or_default(),
         vtx_err_max_cm,
         vtx_err_p99_cm: percentile(&mut vertex_errors, 0.99),
         rot_err_mean_deg: rot_sum.iter().sum::<f64>() / (frames * rotating_count),
@@ -139,7 +149,7 @@ fn vertex_error(a: &Pose, b: &Pose, j: usize, distance_units: f64) -> f64 {
 
 fn local_rotation(pose: &Pose, skeleton: &crate::model::Skeleton, j: usize) -> Quat {
     match skeleton.joints[j].parent {
-        Some(p) => pose.rotations[p].conjugate().mul(pose.rotations[j]),
+        Some(p) => pose.rotations[p].conjugate().compose(pose.rotations[j]),
         None => pose.rotations[j],
     }
 }

@@ -7,6 +7,7 @@ use super::error_metrics::{compare, JointError};
 use super::size::SizeMetrics;
 use crate::codec::params::Params;
 use crate::codec::stream::{decode_stream, encode_clip};
+use crate::codec::Resources;
 use crate::error::Result;
 use crate::model::Clip;
 use serde::Serialize;
@@ -47,15 +48,21 @@ pub struct Evaluation {
 }
 
 /// Encodes `clip` with `codec`, decodes the stream and compares it with the original.
-pub fn evaluate(clip: &Clip, codec: &str, params: &Params) -> Result<Evaluation> {
+pub fn evaluate(
+    clip: &Clip,
+    codec: &str,
+    params: &Params,
+    resources: &Resources,
+) -> Result<Evaluation> {
     let frames = clip.motion.frame_count();
     let per_frame = |us: f64| if frames > 0 { us / frames as f64 } else { 0.0 };
     let start = now_us();
-    let stream = encode_clip(clip, codec, params)?;
+    let stream = encode_clip(clip, codec, params, resources)?;
     let encoded_at = now_us();
-    let decoded = decode_stream(&clip.name, &stream)?;
+    let decoded = decode_stream(&clip.name, &stream, resources)?;
     let decoded_at = now_us();
-    let sizes = SizeMetrics::of_stream(&stream, frames, clip.motion.channels, clip.motion.frame_rate)?;
+    let sizes =
+        SizeMetrics::of_stream(&stream, frames, clip.motion.channels, clip.motion.frame_rate)?;
     let errors = compare(clip, &decoded)?;
     let report = EvalReport {
         clip: clip.name.clone(),

@@ -21,7 +21,12 @@ pub struct SizeMetrics {
 
 impl SizeMetrics {
     /// Measures a stream of a clip with `frames × channels` samples at `fps`.
-    pub fn of_stream(stream: &[u8], frames: usize, channels: usize, fps: f64) -> Result<SizeMetrics> {
+    pub fn of_stream(
+        stream: &[u8],
+        frames: usize,
+        channels: usize,
+        fps: f64,
+    ) -> Result<SizeMetrics> {
         let sizes = size_report(stream)?;
         let skeleton_bytes = sizes.skeleton as u64;
         let payload_bytes = (sizes.total - sizes.skeleton) as u64;

@@ -50,13 +50,18 @@ impl Kinematics {
             }
             let mut rotations = Vec::new();
             for &axis in joint.rotation_order.axes() {
-                let position = joint.channels.iter().position(|&c| c == ChannelKind::Rotation(axis));
+                let position =
+                    joint.channels.iter().position(|&c| c == ChannelKind::Rotation(axis));
                 match position {
                     Some(i) => rotations.push((starts[j] + i, axis)),
                     None => {
                         return Err(Error::malformed_bytes(
                             &skeleton.name,
-                            format!("joint `{}` rotates about {} but has no such channel", joint.name, axis.letter()),
+                            format!(
+                                "joint `{}` rotates about {} but has no such channel",
+                                joint.name,
+                                axis.letter()
+                            ),
                         ))
                     }
                 }
@@ -64,7 +69,10 @@ impl Kinematics {
             let rotation_channels = joint.channels.iter().filter(|c| c.is_rotation()).count();
             if rotation_channels != rotations.len() {
                 return Err(Error::Unsupported {
-                    what: format!("joint `{}` has rotation channels outside its rotation order", joint.name),
+                    what: format!(
+                        "joint `{}` has rotation channels outside its rotation order",
+                        joint.name
+                    ),
                 });
             }
             let translations = joint
@@ -94,9 +102,9 @@ impl Kinematics {
         let plan = &self.joints[j];
         let mut m = Quat::IDENTITY;
         for &(channel, axis) in &plan.rotations {
-            m = Quat::from_axis(axis, frame[channel] as f64 * to_radians).mul(m);
+            m = Quat::from_axis(axis, frame[channel] as f64 * to_radians).compose(m);
         }
-        plan.axis.mul(m).mul(plan.axis_inv)
+        plan.axis.compose(m).compose(plan.axis_inv)
     }
 
     /// World pose for one frame of channel values (`frame.len()` must equal the channel count).
@@ -115,7 +123,7 @@ impl Kinematics {
                 Some(p) => {
                     let parent_rot: Quat = rotations[p];
                     positions.push(add(positions[p], parent_rot.rotate(local)));
-                    rotations.push(parent_rot.mul(rotation).normalized());
+                    rotations.push(parent_rot.compose(rotation).normalized());
                 }
                 None => {
                     positions.push(local);

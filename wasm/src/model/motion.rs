@@ -23,7 +23,10 @@ impl Motion {
     /// A motion from row-major samples; `data.len()` must be a multiple of `channels`.
     pub fn new(frame_rate: f64, channels: usize, data: Vec<f32>) -> Result<Motion> {
         if !(frame_rate.is_finite() && frame_rate > 0.0) {
-            return Err(Error::parameter("fps", format!("frame rate must be positive, got {frame_rate}")));
+            return Err(Error::parameter(
+                "fps",
+                format!("frame rate must be positive, got {frame_rate}"),
+            ));
         }
         if channels == 0 && !data.is_empty() {
             return Err(Error::malformed_bytes("motion", "samples without channels"));
@@ -88,7 +91,11 @@ impl Clip {
         if let Some(i) = motion.data.iter().position(|v| !v.is_finite()) {
             return Err(Error::malformed_bytes(
                 &name,
-                format!("sample {} of frame {} is not a finite number", i % motion.channels.max(1), i / motion.channels.max(1) + 1),
+                format!(
+                    "sample {} of frame {} is not a finite number",
+                    i % motion.channels.max(1),
+                    i / motion.channels.max(1) + 1
+                ),
             ));
         }
         Ok(Clip { name, skeleton, motion })

@@ -72,7 +72,7 @@ impl Quat {
     }
 
     /// Hamilton product `self * rhs` (apply `rhs` first).
-    pub fn mul(self, r: Quat) -> Quat {
+    pub fn compose(self, r: Quat) -> Quat {
         let a = self;
         Quat {
             w: a.w * r.w - a.x * r.x - a.y * r.y - a.z * r.z,
@@ -130,7 +130,7 @@ impl Quat {
     pub fn from_euler(order: &EulerOrder, angles: &[f64]) -> Quat {
         let mut q = Quat::IDENTITY;
         for (axis, &angle) in order.axes().iter().zip(angles) {
-            q = Quat::from_axis(*axis, angle).mul(q);
+            q = Quat::from_axis(*axis, angle).compose(q);
         }
         q
     }
@@ -150,7 +150,7 @@ impl Quat {
         let s = if (i + 1) % 3 == j { 1.0 } else { -1.0 };
         let middle = (-s * m[k][i]).atan2(m[k][j].hypot(m[k][k]));
         let inner = (s * m[k][j]).atan2(m[k][k]);
-        let mut rest = q.mul(
+        let mut rest = q.compose(
             Quat::from_euler(&EulerOrder::new(vec![order[0], order[1]]), &[inner, middle])
                 .conjugate(),
         );
@@ -245,7 +245,7 @@ mod tests {
                 let q = Quat::from_euler(&EulerOrder::new(order.to_vec()), &a);
                 let back = q.to_euler(order).expect("distinct axes");
                 let q2 = Quat::from_euler(&EulerOrder::new(order.to_vec()), &back);
-                assert!(q.conjugate().mul(q2).angle() < 1e-12, "{order:?} {a:?} -> {back:?}");
+                assert!(q.conjugate().compose(q2).angle() < 1e-12, "{order:?} {a:?} -> {back:?}");
                 assert!(back[1].abs() <= std::f64::consts::FRAC_PI_2 + 1e-12);
             }
         }

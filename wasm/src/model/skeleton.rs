@@ -110,7 +110,9 @@ impl Skeleton {
         self.joints
             .iter()
             .enumerate()
-            .flat_map(|(j, joint)| joint.channels.iter().map(move |&kind| ChannelRef { joint: j, kind }))
+            .flat_map(|(j, joint)| {
+                joint.channels.iter().map(move |&kind| ChannelRef { joint: j, kind })
+            })
             .collect()
     }
 

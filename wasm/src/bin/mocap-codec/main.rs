@@ -4,7 +4,7 @@
 //! field names come from [`mocap_codec::eval::EvalReport`].
 
 use clap::{Args, Parser, Subcommand};
-use mocap_codec::codec::{codec_by_name, stream};
+use mocap_codec::codec::{codec_by_name, stream, Resources};
 use mocap_codec::eval::{evaluate, EvalReport, Totals};
 use mocap_codec::parse::{load_clip, write_amc, write_asf, write_bvh, LoadOptions};
 use mocap_codec::{Error, Result};
@@ -15,7 +15,11 @@ mod clip_metadata;
 mod sweep;
 
 #[derive(Parser)]
-#[command(name = "mocap-codec", version, about = "Perceptual motion-capture compression: encode, decode, evaluate")]
+#[command(
+    name = "mocap-codec",
+    version,
+    about = "Perceptual motion-capture compression: encode, decode, evaluate"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -123,16 +127,17 @@ fn run(cli: Cli) -> Result<()> {
         Command::Encode { input, input_options, codec, output } => {
             let clip = load(&input, &input_options)?;
             let params = codec_by_name(&codec.codec)?.params(&key_values(&codec.set)?)?;
-            let bytes = stream::encode_clip(&clip, &codec.codec, &params)?;
+            let bytes = stream::encode_clip(&clip, &codec.codec, &params, &codec.resources()?)?;
             write_file(&output, &bytes)
         }
         Command::Decode { input, output } => decode(&input, &output),
         Command::Eval { inputs, input_options, codec, json } => {
             let params = codec_by_name(&codec.codec)?.params(&key_values(&codec.set)?)?;
+            let resources = codec.resources()?;
             let mut reports = Vec::new();
             for input in &inputs {
                 let clip = load(input, &input_options)?;
-                let report = evaluate(&clip, &codec.codec, &params)?.report;
+                let report = evaluate(&clip, &codec.codec, &params, &resources)?.report;
                 if json {
                     println!("{}", to_json(&report)?);
                 }
@@ -144,12 +149,26 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Sweep { inputs, input_options, codec, param, csv } => {
-            let clips = inputs.iter().map(|i| load(i, &input_options)).collect::<Result<Vec<_>>>()?;
+            let clips =
+                inputs.iter().map(|i| load(i, &input_options)).collect::<Result<Vec<_>>>()?;
             let range = sweep::ParamRange::parse(&param)?;
-            let rows = sweep::run(&clips, &codec.codec, &key_values(&codec.set)?, &range)?;
+            let rows = sweep::run(
+                &clips,
+                &codec.codec,
+                &key_values(&codec.set)?,
+                &range,
+                &codec.resources()?,
+            )?;
             sweep::print(&rows, &range.name, csv);
             Ok(())
         }
+    }
+}
+
+impl CodecOptions {
+    /// What the codec needs beyond the clip (none of the current codecs needs anything).
+    fn resources(&self) -> Result<Resources> {
+        Ok(Resources::default())
     }
 }
 
@@ -158,8 +177,11 @@ fn load(path: &Path, options: &InputOptions) -> Result<mocap_codec::model::Clip>
         Some(file) => clip_metadata::lookup(file, path)?,
         None => clip_metadata::ClipHints::default(),
     };
-    let load_options =
-        LoadOptions { asf: options.asf.clone(), fps: options.fps.or(hints.fps), unit_cm: options.unit_cm.or(hints.unit_cm) };
+    let load_options = LoadOptions {
+        asf: options.asf.clone(),
+        fps: options.fps.or(hints.fps),
+        unit_cm: options.unit_cm.or(hints.unit_cm),
+    };
     load_clip(path, &load_options)
 }
 
@@ -191,7 +213,7 @@ fn info(input: &Path, options: &InputOptions, json: bool) -> Result<()> {
 fn decode(input: &Path, output: &Path) -> Result<()> {
     let bytes = std::fs::read(input).map_err(|e| io_error(input, e))?;
     let name = output.file_stem().and_then(|s| s.to_str()).unwrap_or("decoded");
-    let clip = stream::decode_stream(name, &bytes)?;
+    let clip = stream::decode_stream(name, &bytes, &Resources::default())?;
     match output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
         Some("bvh") => write_file(output, write_bvh(&clip)?.as_bytes()),
         Some("amc") => {
@@ -207,14 +229,17 @@ fn key_values(items: &[String]) -> Result<Vec<(String, String)>> {
     items
         .iter()
         .map(|item| match item.split_once('=') {
-            Some((k, v)) if !k.trim().is_empty() => Ok((k.trim().to_string(), v.trim().to_string())),
+            Some((k, v)) if !k.trim().is_empty() => {
+                Ok((k.trim().to_string(), v.trim().to_string()))
+            }
             _ => Err(Error::parameter(item, "expected KEY=VALUE")),
         })
         .collect()
 }
 
 fn to_json(report: &EvalReport) -> Result<String> {
-    serde_json::to_string(report).map_err(|e| Error::Unsupported { what: format!("report cannot be serialised: {e}") })
+    serde_json::to_string(report)
+        .map_err(|e| Error::Unsupported { what: format!("report cannot be serialised: {e}") })
 }
 
 fn print_eval_table(reports: &[EvalReport]) {
@@ -225,7 +250,14 @@ fn print_eval_table(reports: &[EvalReport]) {
     for r in reports {
         println!(
             "{:<16} {:>7} {:>8.1}:1 {:>9.2} {:>10.3} {:>10.3} {:>10.3} {:>10.2}",
-            r.clip, r.frames, r.cr, r.kbps, r.pos_err_mean_cm, r.pos_err_max_cm, r.vtx_err_max_cm, r.encode_us_per_frame
+            r.clip,
+            r.frames,
+            r.cr,
+            r.kbps,
+            r.pos_err_mean_cm,
+            r.pos_err_max_cm,
+            r.vtx_err_max_cm,
+            r.encode_us_per_frame
         );
     }
     if reports.len() > 1 {

@@ -1,6 +1,6 @@
 //! `sweep`: evaluate clips over a range of one codec parameter (an R–D curve).
 
-use mocap_codec::codec::codec_by_name;
+use mocap_codec::codec::{codec_by_name, Resources};
 use mocap_codec::eval::{evaluate, EvalReport, Totals};
 use mocap_codec::model::Clip;
 use mocap_codec::{Error, Result};
@@ -18,7 +18,11 @@ impl ParamRange {
     pub fn parse(text: &str) -> Result<ParamRange> {
         let malformed = || Error::parameter("param", format!("`{text}` is not NAME=FROM:TO:STEP"));
         let (name, range) = text.split_once('=').ok_or_else(malformed)?;
-        let parts: Vec<f64> = range.split(':').map(|p| p.trim().parse::<f64>()).collect::<std::result::Result<_, _>>().map_err(|_| malformed())?;
+        let parts: Vec<f64> = range
+            .split(':')
+            .map(|p| p.trim().parse::<f64>())
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|_| malformed())?;
         let [from, to, step] = parts[..] else { return Err(malformed()) };
         if !(from.is_finite() && to.is_finite() && step.is_finite() && step > 0.0 && to >= from) {
             return Err(Error::parameter("param", "need FROM ≤ TO and a positive STEP"));
@@ -29,7 +33,8 @@ impl ParamRange {
         // precision, so `0.002:0.03:0.002` prints 0.012, not 0.012000000000000002.
         let decimals = (-step.log10().floor()).max(0.0) as i32 + 3;
         let scale = 10f64.powi(decimals);
-        let values = (0..count).map(|i| ((from + i as f64 * step) * scale).round() / scale).collect();
+        let values =
+            (0..count).map(|i| ((from + i as f64 * step) * scale).round() / scale).collect();
         Ok(ParamRange { name: name.trim().to_string(), values })
     }
 }
@@ -42,7 +47,13 @@ pub struct Row {
     pub totals: Totals,
 }
 
-pub fn run(clips: &[Clip], codec: &str, fixed: &[(String, String)], range: &ParamRange) -> Result<Vec<Row>> {
+pub fn run(
+    clips: &[Clip],
+    codec: &str,
+    fixed: &[(String, String)],
+    range: &ParamRange,
+    resources: &Resources,
+) -> Result<Vec<Row>> {
     let codec_impl = codec_by_name(codec)?;
     let mut rows = Vec::new();
     for &value in &range.values {
@@ -52,13 +63,18 @@ pub fn run(clips: &[Clip], codec: &str, fixed: &[(String, String)], range: &Para
         let params = codec_impl.params(&given)?;
         let mut reports = Vec::with_capacity(clips.len());
         for clip in clips {
-            let report = evaluate(clip, codec, &params)?.report;
+            let report = evaluate(clip, codec, &params, resources)?.report;
             let totals = Totals::of(std::slice::from_ref(&report));
             rows.push(Row { clip: clip.name.clone(), value, totals, report: Some(report.clone()) });
             reports.push(report);
         }
         if clips.len() > 1 {
-            rows.push(Row { clip: "ALL".into(), value, report: None, totals: Totals::of(&reports) });
+            rows.push(Row {
+                clip: "ALL".into(),
+                value,
+                report: None,
+                totals: Totals::of(&reports),
+            });
         }
     }
     Ok(rows)
@@ -68,20 +84,40 @@ pub fn print(rows: &[Row], name: &str, csv: bool) {
     if csv {
         println!("clip,{name},frames,payload_bytes,cr,kbps,pos_err_mean_cm,pos_err_max_cm,vtx_err_max_cm,rot_err_mean_deg");
     } else {
-        println!("{:<14} {:>9} {:>8} {:>10} {:>9} {:>9} {:>9} {:>9}", "clip", name, "frames", "CR", "kbit/s", "mean cm", "max cm", "vtx cm");
+        println!(
+            "{:<14} {:>9} {:>8} {:>10} {:>9} {:>9} {:>9} {:>9}",
+            "clip", name, "frames", "CR", "kbit/s", "mean cm", "max cm", "vtx cm"
+        );
     }
     for row in rows {
         let t = &row.totals;
-        let rot = row.report.as_ref().map(|r| format!("{:.4}", r.rot_err_mean_deg)).unwrap_or_default();
+        let rot =
+            row.report.as_ref().map(|r| format!("{:.4}", r.rot_err_mean_deg)).unwrap_or_default();
         if csv {
             println!(
                 "{},{},{},{},{:.3},{:.3},{:.4},{:.4},{:.4},{}",
-                row.clip, row.value, t.frames, t.payload_bytes, t.cr, t.kbps, t.pos_err_mean_cm, t.pos_err_max_cm, t.vtx_err_max_cm, rot
+                row.clip,
+                row.value,
+                t.frames,
+                t.payload_bytes,
+                t.cr,
+                t.kbps,
+                t.pos_err_mean_cm,
+                t.pos_err_max_cm,
+                t.vtx_err_max_cm,
+                rot
             );
         } else {
             println!(
                 "{:<14} {:>9} {:>8} {:>8.1}:1 {:>9.2} {:>9.3} {:>9.3} {:>9.3}",
-                row.clip, row.value, t.frames, t.cr, t.kbps, t.pos_err_mean_cm, t.pos_err_max_cm, t.vtx_err_max_cm
+                row.clip,
+                row.value,
+                t.frames,
+                t.cr,
+                t.kbps,
+                t.pos_err_mean_cm,
+                t.pos_err_max_cm,
+                t.vtx_err_max_cm
             );
         }
     }
