@@ -3,9 +3,9 @@
 //! The length factor l_i has two readings, selectable because they differ measurably:
 //! [`LengthMeasure::Bone`] is the length of the bone the joint drives (ALGORITHMS.md's
 //! literal reading); [`LengthMeasure::Limb`] is the reach of everything the joint moves,
-//! the thesis's "effect of a joint on the whole hierarchy" (ch. 3.2). On the 15 shared AMC
-//! clips at equal CR the limb reading lowers the mean joint error by about a quarter
-//! (`wavelet`, alpha 0.12: 26.7:1 at 1.00 cm with `bone`, 26.1:1 at 0.74 cm with `limb`).
+//! the thesis's "effect of a joint on the whole hierarchy" (ch. 3.2). With `wavelet`'s
+//! perceptual weights on the 15 shared AMC clips at 25:1, the limb reading lowers the mean
+//! joint error from 0.92 to 0.68 cm (table in `wavelet.md`).
 //!
 //! Every factor is expressed in "lengths of the longest bone moved", so rotation and
 //! translation channels can be compared: a rotation channel's variation is in radians and is
