@@ -6,9 +6,11 @@
 //! - [`entropy`]: run-length and adaptive arithmetic coding.
 //! - [`bitstream`]: the versioned, checksummed container every codec writes.
 //! - [`codec`]: the codec trait, the registry and one module per codec.
+//! - [`blend`]: temporal blending of two clips through their most similar frames (ch. 4).
 //! - [`eval`]: compression ratio, bitrate and error metrics shared by CLI, tests and web.
 
 pub mod bitstream;
+pub mod blend;
 pub mod codec;
 pub mod entropy;
 pub mod error;

@@ -15,6 +15,92 @@ use wasm_bindgen::prelude::*;
 
 static LAST_PANIC: Mutex<String> = Mutex::new(String::new());
 
+thread_local! {
+    /// Resources every encode, decode and evaluation uses: set once by
+    /// `loadPrimitiveDatabase` (the thesis's client-side database), then shared.
+    static RESOURCES: std::cell::RefCell<Resources> = std::cell::RefCell::new(Resources::default());
+}
+
+fn shared_resources() -> Resources {
+    RESOURCES.with(|r| r.borrow().clone())
+}
+
+/// Parses a primitive database (`mocap-codec db build`) once and keeps it for every later
+/// call; returns `{"id", "bytes", "joints", "primitives", "training"}` as JSON.
+#[wasm_bindgen(js_name = loadPrimitiveDatabase)]
+pub fn load_primitive_database(bytes: &[u8]) -> Result<String, JsError> {
+    let database = crate::codec::primitives::Database::from_bytes(bytes).map_err(js_error)?;
+    let summary = serde_json::json!({
+        "id": format!("{:08x}", database.id),
+        "bytes": database.file_bytes,
+        "joints": database.joints.len(),
+        "primitives": database.joints.iter().map(|j| j.primitives.len()).sum::<usize>(),
+        "training": database.training,
+    });
+    RESOURCES.with(|r| r.borrow_mut().primitive_database = Some(std::sync::Arc::new(database)));
+    Ok(summary.to_string())
+}
+
+/// Trains a primitive database in the page from clips, exactly as `mocap-codec db build`
+/// does with its default settings: the same clips (same names, same order) give the same
+/// bytes. `build()` returns the database file, ready for `loadPrimitiveDatabase`.
+#[wasm_bindgen(js_name = PrimitiveDatabaseBuilder)]
+#[derive(Default)]
+pub struct WasmPrimitiveDatabaseBuilder {
+    clips: Vec<model::Clip>,
+}
+
+/// More training clips than any sensible database needs; refused before copying another.
+const MAX_TRAINING_CLIPS: u64 = 256;
+
+#[wasm_bindgen(js_class = PrimitiveDatabaseBuilder)]
+impl WasmPrimitiveDatabaseBuilder {
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> WasmPrimitiveDatabaseBuilder {
+        WasmPrimitiveDatabaseBuilder::default()
+    }
+
+    /// Adds a copy of `clip` to the training set (order matters, as on the CLI).
+    #[wasm_bindgen(js_name = addTrainingClip)]
+    pub fn add_training_clip(&mut self, clip: &WasmClip) -> Result<(), JsError> {
+        Error::check_limit("training clips", self.clips.len() as u64 + 1, MAX_TRAINING_CLIPS)
+            .map_err(js_error)?;
+        self.clips.push(clip.clip.clone());
+        Ok(())
+    }
+
+    #[wasm_bindgen(getter, js_name = clipCount)]
+    pub fn clip_count(&self) -> usize {
+        self.clips.len()
+    }
+
+    /// The database file trained on the clips added so far.
+    pub fn build(&self) -> Result<Vec<u8>, JsError> {
+        use crate::codec::primitives::{BuildSettings, Database};
+        if self.clips.is_empty() {
+            return Err(js_error(Error::parameter("training clips", "add at least one clip")));
+        }
+        Database::build(&self.clips, &BuildSettings::default())
+            .map(|database| database.to_bytes())
+            .map_err(js_error)
+    }
+}
+
+/// Joins clip `a` to clip `b` (or a clip to itself, for a loop) through a `frames`-frame SLERP
+/// transition at their most similar frames (thesis ch. 4; see `crate::blend`).
+#[wasm_bindgen(js_name = blendClips)]
+pub fn blend_clips(
+    a: &WasmClip,
+    b: &WasmClip,
+    frames: usize,
+    bone_weighted: bool,
+) -> Result<WasmClip, JsError> {
+    let options = crate::blend::BlendOptions { frames, bone_weighted };
+    crate::blend::blend(&a.clip, &b.clip, &options)
+        .map(|(clip, _)| WasmClip { clip })
+        .map_err(js_error)
+}
+
 #[wasm_bindgen]
 extern "C" {
     #[wasm_bindgen(js_namespace = console, js_name = error)]
@@ -134,6 +220,79 @@ impl WasmClip {
     pub fn to_bvh(&self) -> Result<String, JsError> {
         write_bvh(&self.clip).map_err(js_error)
     }
+
+    /// Rest offset of every joint from its parent in cm, `joints × 3`: the bind pose of a
+    /// bone hierarchy (three.js `Bone.position`) that reproduces [`Self::positions_cm`].
+    #[wasm_bindgen(js_name = restOffsetsCm)]
+    pub fn rest_offsets_cm(&self) -> Vec<f32> {
+        let s = &self.clip.skeleton;
+        s.joints.iter().flat_map(|j| j.offset.map(|c| (c * s.unit_cm) as f32)).collect()
+    }
+
+    /// Local position of every joint in its parent's frame in cm: the rest offset plus the
+    /// joint's translation channels. Joint-major, `joints × frames × 3`, so each joint's
+    /// samples are one contiguous three.js keyframe track.
+    #[wasm_bindgen(js_name = localPositionsCm)]
+    pub fn local_positions_cm(&self) -> Vec<f32> {
+        let (s, m) = (&self.clip.skeleton, &self.clip.motion);
+        let (frames, starts) = (m.frame_count(), s.channel_starts());
+        let mut out = vec![0.0f32; s.joints.len() * frames * 3];
+        for (j, joint) in s.joints.iter().enumerate() {
+            for f in 0..frames {
+                let frame = m.frame(f);
+                let mut local = joint.offset;
+                for (i, kind) in joint.channels.iter().enumerate() {
+                    if let model::ChannelKind::Translation(axis) = kind {
+                        local[axis.index()] += frame[starts[j] + i] as f64;
+                    }
+                }
+                let at = (j * frames + f) * 3;
+                for (k, c) in local.iter().enumerate() {
+                    out[at + k] = (c * s.unit_cm) as f32;
+                }
+            }
+        }
+        out
+    }
+
+    /// Error of `decoded` against this clip (same skeleton and frame count): the JSON of
+    /// [`crate::eval::compare`]'s report, for streams decoded outside `evaluateCodec` (e.g.
+    /// truncated ones).
+    #[wasm_bindgen(js_name = errorAgainst)]
+    pub fn error_against(&self, decoded: &WasmClip) -> Result<String, JsError> {
+        let report = crate::eval::compare(&self.clip, &decoded.clip).map_err(js_error)?;
+        serde_json::to_string(&report).map_err(|e| JsError::new(&e.to_string()))
+    }
+
+    /// Joints with translation channels (roots, usually): the only ones whose local position
+    /// moves, so the only ones that need a position track.
+    #[wasm_bindgen(js_name = translatingJoints)]
+    pub fn translating_joints(&self) -> Vec<u32> {
+        let joints = self.clip.skeleton.joints.iter().enumerate();
+        joints
+            .filter(|(_, joint)| joint.channels.iter().any(|c| !c.is_rotation()))
+            .map(|(j, _)| j as u32)
+            .collect()
+    }
+
+    /// Local rotation of every joint in its parent's frame as `x, y, z, w` (three.js order),
+    /// from [`Kinematics::local_rotation`]. Joint-major, `joints × frames × 4`.
+    #[wasm_bindgen(js_name = localRotations)]
+    pub fn local_rotations(&self) -> Result<Vec<f32>, JsError> {
+        let (s, m) = (&self.clip.skeleton, &self.clip.motion);
+        let kinematics = Kinematics::new(s).map_err(js_error)?;
+        let (frames, to_radians) = (m.frame_count(), s.angle_unit.to_radians());
+        let mut out = vec![0.0f32; s.joints.len() * frames * 4];
+        for f in 0..frames {
+            let frame = m.frame(f);
+            for j in 0..s.joints.len() {
+                let q = kinematics.local_rotation(j, frame, to_radians).normalized();
+                let at = (j * frames + f) * 4;
+                out[at..at + 4].copy_from_slice(&[q.x as f32, q.y as f32, q.z as f32, q.w as f32]);
+            }
+        }
+        Ok(out)
+    }
 }
 
 /// JSON list of the registered codecs with their declared parameters.
@@ -148,7 +307,7 @@ pub fn codec_list() -> String {
 pub fn encode_clip(clip: &WasmClip, codec: &str, params_json: &str) -> Result<Vec<u8>, JsError> {
     let run = || {
         let params = codec_by_name(codec)?.params_from_json(params_json)?;
-        stream::encode_clip(&clip.clip, codec, &params, &Resources::default())
+        stream::encode_clip(&clip.clip, codec, &params, &shared_resources())
     };
     run().map_err(js_error)
 }
@@ -156,7 +315,7 @@ pub fn encode_clip(clip: &WasmClip, codec: &str, params_json: &str) -> Result<Ve
 /// Decodes a stream produced by any registered codec.
 #[wasm_bindgen(js_name = decodeStream)]
 pub fn decode_stream(bytes: &[u8]) -> Result<WasmClip, JsError> {
-    stream::decode_stream("decoded", bytes, &Resources::default())
+    stream::decode_stream("decoded", bytes, &shared_resources())
         .map(|clip| WasmClip { clip })
         .map_err(js_error)
 }
@@ -192,7 +351,124 @@ pub fn evaluate_codec(
 ) -> Result<WasmEvaluation, JsError> {
     let run = || {
         let params = codec_by_name(codec)?.params_from_json(params_json)?;
-        evaluate(&clip.clip, codec, &params, &Resources::default())
+        evaluate(&clip.clip, codec, &params, &shared_resources())
     };
     run().map(|evaluation| WasmEvaluation { evaluation }).map_err(js_error)
+}
+
+/// Cuts a `spiht` stream to `kbps` kbit/s of motion without re-encoding (the stream is
+/// embedded: every segment keeps a decodable prefix). A stream already below the rate comes
+/// back unchanged; a stream of another codec throws.
+#[wasm_bindgen(js_name = truncateStream)]
+pub fn truncate_stream(bytes: &[u8], kbps: f64) -> Result<Vec<u8>, JsError> {
+    crate::codec::spiht::truncate::truncate_stream(
+        bytes,
+        crate::codec::spiht::budget::RateTarget::Kbps(kbps),
+    )
+    .map_err(js_error)
+}
+
+/// Shares `total_kbps` among characters by distance to the camera (thesis eqs. 6.4–6.5):
+/// `distances_json` is a JSON array of positive distances, the result a JSON array of
+/// per-character kbit/s in the same order (the nearest gets the most).
+#[wasm_bindgen(js_name = crowdBudgets)]
+pub fn crowd_budgets(distances_json: &str, total_kbps: f64) -> Result<String, JsError> {
+    use crate::codec::crowd::{crowd_budgets, Character};
+    let run = || {
+        let distances: Vec<f64> = serde_json::from_str(distances_json).map_err(|e| {
+            Error::parameter("distances", format!("not a JSON array of numbers: {e}"))
+        })?;
+        let characters: Vec<Character> = distances.into_iter().map(Character::at).collect();
+        let budgets = crowd_budgets(&characters, total_kbps)?;
+        serde_json::to_string(&budgets)
+            .map_err(|e| Error::Unsupported { what: format!("budgets cannot be serialised: {e}") })
+    };
+    run().map_err(js_error)
+}
+
+/// Decodes a stream segment by segment as the segments arrive, with memory bounded by one
+/// segment. `new StreamDecoder(prefix)` takes the stream's first bytes up to at least the end
+/// of its segment index (payloads may be missing); `segmentCount`, `segmentFirstFrame(i)`,
+/// `segmentFrameCount(i)`, `segmentOffset(i)` and `segmentLength(i)` say where segment `i`
+/// lies in the complete stream; `decodeSegment(i, payload)` returns its samples
+/// (`frames × channels` f32, row-major, the layout of `Clip`'s motion) and
+/// `decodeSegmentPositionsCm(i, payload)` its world joint positions in cm
+/// (`frames × joints × 3`, like `Clip.positionsCm`).
+#[wasm_bindgen(js_name = StreamDecoder)]
+pub struct WasmStreamDecoder {
+    decoder: stream::StreamDecoder,
+}
+
+#[wasm_bindgen(js_class = StreamDecoder)]
+impl WasmStreamDecoder {
+    #[wasm_bindgen(constructor)]
+    pub fn new(prefix: &[u8]) -> Result<WasmStreamDecoder, JsError> {
+        stream::StreamDecoder::new(prefix, &shared_resources())
+            .map(|decoder| WasmStreamDecoder { decoder })
+            .map_err(js_error)
+    }
+
+    #[wasm_bindgen(getter, js_name = segmentCount)]
+    pub fn segment_count(&self) -> usize {
+        self.decoder.segments().len()
+    }
+
+    #[wasm_bindgen(getter, js_name = frameRate)]
+    pub fn frame_rate(&self) -> f64 {
+        self.decoder.header().frame_rate
+    }
+
+    #[wasm_bindgen(getter, js_name = frameCount)]
+    pub fn frame_count(&self) -> u32 {
+        self.decoder.header().frame_count
+    }
+
+    #[wasm_bindgen(getter, js_name = channelCount)]
+    pub fn channel_count(&self) -> u32 {
+        self.decoder.header().channel_count
+    }
+
+    #[wasm_bindgen(js_name = segmentFirstFrame)]
+    pub fn segment_first_frame(&self, index: usize) -> Option<u32> {
+        self.decoder.segments().get(index).map(|e| e.first_frame)
+    }
+
+    #[wasm_bindgen(js_name = segmentFrameCount)]
+    pub fn segment_frame_count(&self, index: usize) -> Option<u32> {
+        self.decoder.segments().get(index).map(|e| e.frame_count)
+    }
+
+    #[wasm_bindgen(js_name = segmentOffset)]
+    pub fn segment_offset(&self, index: usize) -> Option<usize> {
+        self.decoder.segments().get(index).map(|e| e.offset)
+    }
+
+    #[wasm_bindgen(js_name = segmentLength)]
+    pub fn segment_length(&self, index: usize) -> Option<usize> {
+        self.decoder.segments().get(index).map(|e| e.length)
+    }
+
+    #[wasm_bindgen(js_name = decodeSegment)]
+    pub fn decode_segment(&mut self, index: usize, payload: &[u8]) -> Result<Vec<f32>, JsError> {
+        self.decoder.decode_segment(index, payload).map_err(js_error)
+    }
+
+    #[wasm_bindgen(js_name = decodeSegmentPositionsCm)]
+    pub fn decode_segment_positions_cm(
+        &mut self,
+        index: usize,
+        payload: &[u8],
+    ) -> Result<Vec<f32>, JsError> {
+        let mut run = || {
+            let samples = self.decoder.decode_segment(index, payload)?;
+            let skeleton = self.decoder.skeleton();
+            let motion = model::Motion::new(
+                self.decoder.header().frame_rate,
+                skeleton.channel_count(),
+                samples,
+            )?;
+            Ok(Kinematics::new(skeleton)?.positions_cm(skeleton, &motion))
+        };
+        run().map_err(js_error)
+    }
 }

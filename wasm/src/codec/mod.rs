@@ -2,10 +2,14 @@
 //! module per codec. A codec turns a clip's motion into a parameter blob plus independent
 //! segments; [`stream`] wraps them in the container with the skeleton block.
 
+pub mod crowd;
 pub mod importance;
 pub mod lossless;
 pub mod params;
+pub mod primitives;
 pub mod skeleton_block;
+pub mod slice_layout;
+pub mod spiht;
 pub mod stream;
 pub mod wavelet;
 
@@ -29,7 +33,10 @@ pub struct CodecInfo {
 /// shared by every encode and decode (the thesis's primitive database lives on the client).
 /// Codecs that need nothing ignore it.
 #[derive(Debug, Clone, Default)]
-pub struct Resources {}
+pub struct Resources {
+    /// The `primitives` codec's database (thesis ch. 5), parsed once and shared.
+    pub primitive_database: Option<std::sync::Arc<primitives::Database>>,
+}
 
 /// A codec's output before it is put into a container.
 #[derive(Debug, Clone)]
@@ -78,8 +85,13 @@ pub trait Codec: Sync {
 }
 
 /// Every registered codec, in the order UIs list them.
-pub fn registry() -> [&'static dyn Codec; 2] {
-    [&wavelet::WaveletCodec, &lossless::LosslessCodec]
+pub fn registry() -> [&'static dyn Codec; 4] {
+    [
+        &wavelet::WaveletCodec,
+        &lossless::LosslessCodec,
+        &spiht::SpihtCodec,
+        &primitives::PrimitivesCodec,
+    ]
 }
 
 /// A codec by its registry name.

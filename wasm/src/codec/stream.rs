@@ -80,3 +80,73 @@ pub fn decode_stream(name: &str, bytes: &[u8], resources: &Resources) -> Result<
     let motion = Motion::new(header.frame_rate, channels, data)?;
     Clip::new(name, skeleton, motion)
 }
+
+/// Decodes a stream one segment at a time, as segments arrive (network simulation, crowds),
+/// holding only the header, skeleton and index: memory stays bounded by one segment.
+pub struct StreamDecoder {
+    index: crate::bitstream::container::ContainerIndex,
+    skeleton: crate::model::Skeleton,
+    decoder: Box<dyn SegmentDecoder>,
+}
+
+impl StreamDecoder {
+    /// From the start of a stream holding at least its header, skeleton and index (the
+    /// payloads may follow or be missing).
+    pub fn new(prefix: &[u8], resources: &Resources) -> Result<StreamDecoder> {
+        let index = read_index(prefix)?;
+        let skeleton = read_skeleton(&index.skeleton)?;
+        if index.header.channel_count as usize != skeleton.channel_count() {
+            return Err(Error::Corrupt {
+                what: "header and skeleton disagree on the channel count".into(),
+            });
+        }
+        let decoder =
+            codec_by_name(&index.header.codec)?.decoder(&skeleton, &index.header, resources)?;
+        Ok(StreamDecoder { index, skeleton, decoder })
+    }
+
+    pub fn header(&self) -> &StreamHeader {
+        &self.index.header
+    }
+
+    pub fn skeleton(&self) -> &crate::model::Skeleton {
+        &self.skeleton
+    }
+
+    /// Where each segment's payload lies in the complete stream.
+    pub fn segments(&self) -> &[crate::bitstream::container::SegmentEntry] {
+        &self.index.segments
+    }
+
+    /// Samples (`frame_count × channels`, row-major) of segment `index` from its payload,
+    /// which must match the index's length and CRC.
+    pub fn decode_segment(&mut self, index: usize, payload: &[u8]) -> Result<Vec<f32>> {
+        let entry = *self.index.segments.get(index).ok_or_else(|| {
+            Error::parameter(
+                "segment",
+                format!(
+                    "segment {index} does not exist (the stream has {})",
+                    self.index.segments.len()
+                ),
+            )
+        })?;
+        if payload.len() != entry.length {
+            return Err(Error::Truncated {
+                what: format!("segment {index}"),
+                needed: entry.length as u64,
+                available: payload.len() as u64,
+            });
+        }
+        if crc32fast::hash(payload) != entry.crc32 {
+            return Err(Error::Corrupt { what: format!("segment {index}: CRC mismatch") });
+        }
+        let frames = entry.frame_count as usize;
+        let samples = self.decoder.decode_segment(entry.first_frame as usize, frames, payload)?;
+        if samples.len() != frames * self.skeleton.channel_count() {
+            return Err(Error::Corrupt {
+                what: format!("segment {index} decoded to the wrong number of samples"),
+            });
+        }
+        Ok(samples)
+    }
+}

@@ -11,8 +11,11 @@ use mocap_codec::{Error, Result};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod blend;
 mod clip_metadata;
+mod db;
 mod sweep;
+mod truncate;
 
 #[derive(Parser)]
 #[command(
@@ -51,6 +54,9 @@ struct CodecOptions {
     /// Codec parameter, repeatable: `--set alpha=0.05`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Primitive database (`mocap-codec db build`) for the `primitives` codec.
+    #[arg(long)]
+    db: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -79,6 +85,9 @@ enum Command {
         input: PathBuf,
         #[arg(short, long)]
         output: PathBuf,
+        /// Primitive database, for `primitives` streams.
+        #[arg(long)]
+        db: Option<PathBuf>,
     },
     /// Encode, decode and measure each clip.
     Eval {
@@ -92,6 +101,15 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Cut an embedded (`spiht`) stream to a lower rate without re-encoding.
+    Truncate(truncate::TruncateArgs),
+    /// Build or inspect a primitive database (`primitives` codec).
+    Db {
+        #[command(subcommand)]
+        command: db::DbCommand,
+    },
+    /// Join two clips (or one to itself) through a SLERP transition.
+    Blend(blend::BlendArgs),
     /// Rate–distortion curve: evaluate over a range of one parameter.
     Sweep {
         #[arg(required = true)]
@@ -130,7 +148,9 @@ fn run(cli: Cli) -> Result<()> {
             let bytes = stream::encode_clip(&clip, &codec.codec, &params, &codec.resources()?)?;
             write_file(&output, &bytes)
         }
-        Command::Decode { input, output } => decode(&input, &output),
+        Command::Decode { input, output, db } => decode(&input, &output, db.as_deref()),
+        Command::Db { command } => db::run(&command),
+        Command::Blend(args) => blend::run(&args),
         Command::Eval { inputs, input_options, codec, json } => {
             let params = codec_by_name(&codec.codec)?.params(&key_values(&codec.set)?)?;
             let resources = codec.resources()?;
@@ -145,9 +165,13 @@ fn run(cli: Cli) -> Result<()> {
             }
             if !json {
                 print_eval_table(&reports);
+                if let Some(database) = &resources.primitive_database {
+                    db::print_cr_with_database(&reports, database.file_bytes);
+                }
             }
             Ok(())
         }
+        Command::Truncate(args) => truncate::run(&args),
         Command::Sweep { inputs, input_options, codec, param, csv } => {
             let clips =
                 inputs.iter().map(|i| load(i, &input_options)).collect::<Result<Vec<_>>>()?;
@@ -166,10 +190,14 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 impl CodecOptions {
-    /// What the codec needs beyond the clip (none of the current codecs needs anything).
+    /// What the codec needs beyond the clip: the primitive database, if `--db` is given.
     fn resources(&self) -> Result<Resources> {
-        Ok(Resources::default())
+        resources(self.db.as_deref())
     }
+}
+
+fn resources(db: Option<&Path>) -> Result<Resources> {
+    Ok(Resources { primitive_database: db.map(db::load_database).transpose()? })
 }
 
 fn load(path: &Path, options: &InputOptions) -> Result<mocap_codec::model::Clip> {
@@ -210,10 +238,10 @@ fn info(input: &Path, options: &InputOptions, json: bool) -> Result<()> {
     Ok(())
 }
 
-fn decode(input: &Path, output: &Path) -> Result<()> {
+fn decode(input: &Path, output: &Path, db: Option<&Path>) -> Result<()> {
     let bytes = std::fs::read(input).map_err(|e| io_error(input, e))?;
     let name = output.file_stem().and_then(|s| s.to_str()).unwrap_or("decoded");
-    let clip = stream::decode_stream(name, &bytes, &Resources::default())?;
+    let clip = stream::decode_stream(name, &bytes, &resources(db)?)?;
     match output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
         Some("bvh") => write_file(output, write_bvh(&clip)?.as_bytes()),
         Some("amc") => {
