@@ -5,33 +5,21 @@
 //! Throughput is in frames, so criterion prints frames/s; µs/frame = 1e6 / that.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use mocap_codec::codec::{codec_by_name, registry, stream, Resources};
-use mocap_codec::model::Clip;
-use mocap_codec::parse::{load_clip, LoadOptions};
+use mocap_codec::codec::{codec_by_name, registry, stream};
 use std::hint::black_box;
-use std::path::PathBuf;
+use std::time::Duration;
+use support::load;
+
+mod support;
 
 /// Clips benchmarked: a short walk (120 fps) and a long salsa (60 fps).
 const CLIPS: [(&str, f64); 2] = [("asf-amc/02/02_01.amc", 120.0), ("asf-amc/61/61_06.amc", 60.0)];
-
-fn data_dir() -> PathBuf {
-    std::env::var_os("MOCAP_DATA_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/mocap"))
-}
-
-fn load(relative: &str, fps: f64) -> Clip {
-    let path = data_dir().join(relative);
-    load_clip(&path, &LoadOptions { asf: None, fps: Some(fps), unit_cm: None })
-        .unwrap_or_else(|e| panic!("benchmark clip {}: {e} (set MOCAP_DATA_DIR)", path.display()))
-}
 
 fn codecs(c: &mut Criterion) {
     for (relative, fps) in CLIPS {
         let clip = load(relative, fps);
         let mut group = c.benchmark_group(clip.name.clone());
         group.throughput(Throughput::Elements(clip.motion.frame_count() as u64));
-        group.sample_size(20);
         group.bench_function("reference/copy-raw-f32", |b| {
             b.iter(|| black_box(clip.motion.data.clone()))
         });
@@ -40,8 +28,20 @@ fn codecs(c: &mut Criterion) {
             let params = codec_by_name(name)
                 .and_then(|c| c.params(&[]))
                 .expect("default parameters are valid");
-            let resources = Resources::default();
-            let bytes = stream::encode_clip(&clip, name, &params, &resources).expect("encode");
+            let resources = support::resources();
+            // A codec that cannot round-trip this clip (e.g. one needing a resource that is not
+            // set up) is reported and skipped, so it does not cost every other codec its numbers.
+            let round_trip = stream::encode_clip(&clip, name, &params, &resources).and_then(|b| {
+                stream::decode_stream("bench", &b, &resources)?;
+                Ok(b)
+            });
+            let bytes = match round_trip {
+                Ok(bytes) => bytes,
+                Err(error) => {
+                    eprintln!("skipping {name} on {}: {error}", clip.name);
+                    continue;
+                }
+            };
             group.bench_with_input(BenchmarkId::new("encode", name), &clip, |b, clip| {
                 b.iter(|| {
                     stream::encode_clip(black_box(clip), name, &params, &resources).expect("encode")
@@ -57,5 +57,14 @@ fn codecs(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, codecs);
+// Short by default so `npm run bench` fits its time budget; criterion's command-line flags
+// (`-- --measurement-time 5 --sample-size 50`) override these for careful runs.
+criterion_group! {
+    name = benches;
+    config = Criterion::default()
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(1));
+    targets = codecs
+}
 criterion_main!(benches);

@@ -1,0 +1,29 @@
+/**
+ * WASM speed in Node: instantiates a wasm-bindgen build (wasm/pkg or the SIMD flavour) with
+ * `initSync` and runs the measurement shared with the browser page (web/src/bench/wasm-speed.js).
+ * Run alone: `node tests/bench/wasm-node.mjs [pkgDir]` prints JSON.
+ */
+import { readFileSync } from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+import { SPEED_CLIPS, measureWasmSpeed } from '../../web/src/bench/wasm-speed.js';
+
+const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+
+export async function wasmNodeSpeed({ pkgDir, dataDir, minMs = 300 }) {
+  const wasm = await import(pathToFileURL(path.join(pkgDir, 'mocap_codec.js')).href);
+  wasm.initSync({ module: readFileSync(path.join(pkgDir, 'mocap_codec_bg.wasm')) });
+  const clips = SPEED_CLIPS.map((c) => ({
+    name: c.name,
+    fps: c.fps,
+    asf: readFileSync(path.join(dataDir, c.asf), 'utf8'),
+    amc: readFileSync(path.join(dataDir, c.amc), 'utf8'),
+  }));
+  return measureWasmSpeed(wasm, clips, () => performance.now(), minMs);
+}
+
+if (process.argv[1] === fileURLToPath(import.meta.url)) {
+  const pkgDir = path.resolve(process.argv[2] ?? path.join(repoRoot, 'wasm', 'pkg'));
+  const dataDir = path.resolve(repoRoot, process.env.MOCAP_DATA_DIR || path.join('..', 'shared', 'mocap'));
+  console.log(JSON.stringify(await wasmNodeSpeed({ pkgDir, dataDir })));
+}
