@@ -14,7 +14,7 @@ export default defineConfig({
     mocapLibraryPlugin({ repoRoot, metadataFile: path.join(repoRoot, 'public', 'cmu-clip-metadata.json') }),
   ],
   server: {
-    fs: { allow: [webDir, path.join(repoRoot, 'wasm', 'pkg'), path.join(repoRoot, 'node_modules')] },
+    fs: { allow: [webDir, path.join(repoRoot, 'wasm', 'pkg'), path.join(repoRoot, 'node_modules'), path.join(repoRoot, 'study-protocols')] },
   },
   // The codec worker imports the wasm-bindgen ES module glue, so it must be an ES worker.
   worker: { format: 'es' },

@@ -18,13 +18,56 @@ export interface SkeletonMotion {
   jointCount: number;
   frameRate: number;
   positionsCm: Float32Array;
+  /** Present when the request asked for `rig`: what a three.js bone hierarchy needs. */
+  rig?: MotionRig;
+}
+
+/**
+ * Local (parent-frame) bone data, enough to drive a three.js `Skeleton` exactly like FK.
+ * Joint-major so each joint's samples are one keyframe track, used without copying.
+ */
+export interface MotionRig {
+  /** Rest offset of each joint from its parent, cm, joints × 3. */
+  restOffsetsCm: Float32Array;
+  /** Local joint positions (offset + translation channels), cm, joint-major: joints × frames × 3. */
+  localPositionsCm: Float32Array;
+  /** Local joint rotations as x, y, z, w, joint-major: joints × frames × 4. */
+  localRotations: Float32Array;
+  /** Joints with translation channels: the only ones whose local position changes. */
+  translatingJoints: Uint32Array;
+}
+
+/** Optional bindings other codec work adds to the module; the page adapts to what exists. */
+export interface CodecCapabilities {
+  exports: string[];
 }
 
 export type CodecRequestBody =
   | { kind: 'listCodecs' }
-  | { kind: 'loadClip'; clipKey: string; source: ClipSource }
+  | { kind: 'loadClip'; clipKey: string; source: ClipSource; rig?: boolean }
   | { kind: 'releaseClip'; clipKey: string }
-  | { kind: 'evaluate'; clipKey: string; codec: string; params: CodecParams };
+  | { kind: 'evaluate'; clipKey: string; codec: string; params: CodecParams; rig?: boolean }
+  /** Encode + decode only, no error report: the fast path to a new picture while tuning. */
+  | { kind: 'decode'; clipKey: string; codec: string; params: CodecParams; rig?: boolean }
+  /** Report only (no decoded motion, no stream): for sweeps and the figures next to a `decode`. */
+  | { kind: 'measure'; clipKey: string; codec: string; params: CodecParams }
+  /** BVH text of the clip's most recent `evaluate` or `decode` result (the decoded motion). */
+  | { kind: 'exportDecodedBvh'; clipKey: string }
+  | { kind: 'capabilities' }
+  /**
+   * Crowd (thesis § 6.5): one `spiht` encode of the clip at `totalKbps`, shared among
+   * characters at `distances` by `crowdBudgets`, each cut to its share by `truncateStream`.
+   */
+  | { kind: 'crowd'; clipKey: string; distances: number[]; totalKbps: number }
+  /** Makes a database file (`mocap-codec db build`) the one every later codec call uses. */
+  | { kind: 'loadPrimitiveDatabase'; bytes: Uint8Array }
+  /**
+   * Trains a database on these clips (in order, default settings, as the CLI does) and loads
+   * it; the same training names again reuse the database already built in this worker.
+   */
+  | { kind: 'buildPrimitiveDatabase'; training: ClipSource[] }
+  /** The database in use, or null. */
+  | { kind: 'primitiveDatabase' };
 
 export type CodecRequest = CodecRequestBody & { id: number; lane?: string };
 
@@ -33,6 +76,40 @@ export interface CodecAnswers {
   loadClip: SkeletonMotion;
   releaseClip: null;
   evaluate: { report: EvaluationReport; decoded: SkeletonMotion; stream: Uint8Array };
+  decode: { decoded: SkeletonMotion; stream: Uint8Array };
+  measure: EvaluationReport;
+  exportDecodedBvh: string;
+  capabilities: CodecCapabilities;
+  crowd: CrowdAnswer;
+  loadPrimitiveDatabase: PrimitiveDatabaseInfo;
+  buildPrimitiveDatabase: { info: PrimitiveDatabaseInfo; bytes: Uint8Array };
+  primitiveDatabase: PrimitiveDatabaseInfo | null;
+}
+
+/** What `loadPrimitiveDatabase` reports about a database. */
+export interface PrimitiveDatabaseInfo {
+  /** crc32 of the file, hex: the id streams encoded with it carry. */
+  id: string;
+  bytes: number;
+  joints: number;
+  primitives: number;
+  /** Names of the training clips. */
+  training: string[];
+}
+
+export interface CrowdCharacter {
+  kbps: number;
+  streamBytes: number;
+  errMeanCm: number;
+  /** Truncate + decode + bone data for this character, in the worker. */
+  decodeMs: number;
+  decoded: SkeletonMotion;
+}
+
+export interface CrowdAnswer {
+  characters: CrowdCharacter[];
+  /** Clip duration / mean per-character decode time: characters one core decodes in real time. */
+  realTimeCharacters: number;
 }
 
 export type CodecResponse =

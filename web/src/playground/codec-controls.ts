@@ -16,6 +16,10 @@ export interface CodecControlElements {
 
 export class CodecControls {
   private readonly params: CodecParams;
+  private readonly gui: GUI | undefined;
+  /** Moves the knob programmatically (a restored link), as if the user had dragged it. */
+  readonly setKnob: (value: number) => void;
+  readonly knobName: string;
 
   constructor(
     codec: CodecDescription,
@@ -30,6 +34,7 @@ export class CodecControls {
     const { slider, label, value, help, morePanel } = elements;
     label.textContent = knob.name;
     help.textContent = knob.description;
+    this.knobName = knob.name;
     const scale = knobScale(knob);
     slider.min = '0';
     slider.max = String(SLIDER_STEPS);
@@ -47,10 +52,15 @@ export class CodecControls {
       showValue(v);
       onChange(this.current());
     };
+    this.setKnob = (v) => {
+      slider.value = String(scale.toPosition(v));
+      this.params[knob.name] = scale.toValue(Number(slider.value));
+      showValue(Number(this.params[knob.name]));
+    };
 
     const others = codec.params.filter((p) => p.name !== codec.knob);
     if (others.length > 0) {
-      const gui = new GUI({ container: morePanel, title: `More ${codec.name} parameters`, autoPlace: false });
+      const gui = (this.gui = new GUI({ container: morePanel, title: `More ${codec.name} parameters`, autoPlace: false }));
       for (const param of others) {
         const controller =
           param.kind === 'choice'
@@ -60,6 +70,16 @@ export class CodecControls {
         controller.domElement.title = param.description;
       }
     }
+  }
+
+  /** The knob's value now. */
+  get knobValue(): number {
+    return Number(this.params[this.knobName]);
+  }
+
+  /** Removes the extra-parameter panel (before building controls for another codec). */
+  dispose(): void {
+    this.gui?.destroy();
   }
 
   current(): CodecParams {

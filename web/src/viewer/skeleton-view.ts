@@ -3,7 +3,8 @@
  * camera with orbit controls, one clock. Receives ready joint positions; never parses files.
  */
 import * as THREE from 'three';
-import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { Stage } from './stage.ts';
+import type { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { PlaybackClock } from './playback-clock.ts';
 import { SkeletonFigure, motionBounds, type SkeletonMotionData } from './skeleton-figure.ts';
 
@@ -12,41 +13,22 @@ export interface CharacterSpec {
   color: THREE.ColorRepresentation;
 }
 
-export const BACKGROUND_COLOR = '#16181d';
 /** Gap between characters, added to the width the motion sweeps. */
 const CHARACTER_GAP_CM = 60;
 
 export class SkeletonView {
   readonly clock = new PlaybackClock();
-  private readonly renderer: THREE.WebGLRenderer;
-  private readonly scene = new THREE.Scene();
-  private readonly camera = new THREE.PerspectiveCamera(40, 1, 1, 50000);
+  private readonly stage: Stage;
   private readonly controls: OrbitControls;
   private figures: SkeletonFigure[] = [];
   private fps = 120;
   private frameCount = 0;
   private animationHandle = 0;
-  private readonly resizeObserver: ResizeObserver;
 
-  constructor(private readonly canvas: HTMLCanvasElement) {
-    // preserveDrawingBuffer lets tests and screenshots read the pixels back.
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
-    this.scene.background = new THREE.Color(BACKGROUND_COLOR);
-    this.scene.add(new THREE.HemisphereLight('#dfe8ff', '#3a3226', 1.6));
-    const sun = new THREE.DirectionalLight('#ffffff', 1.8);
-    sun.position.set(300, 600, 400);
-    this.scene.add(sun);
-    this.scene.add(new THREE.GridHelper(2000, 40, '#4a505c', '#2b2f38'));
+  constructor(canvas: HTMLCanvasElement) {
+    this.stage = new Stage(canvas, { gridCm: 2000, gridDivisions: 40, farCm: 50000 });
+    this.controls = this.stage.orbitControls();
 
-    this.camera.position.set(0, 180, 700);
-    this.controls = new OrbitControls(this.camera, canvas);
-    this.controls.target.set(0, 90, 0);
-    this.controls.enableDamping = true;
-
-    this.resizeObserver = new ResizeObserver(() => this.resize());
-    this.resizeObserver.observe(canvas);
-    this.resize();
     this.animationHandle = requestAnimationFrame(this.tick);
   }
 
@@ -65,14 +47,14 @@ export class SkeletonView {
       const figure = new SkeletonFigure(spec.motion, spec.color);
       const offset = (i - (characters.length - 1) / 2) * spacing;
       figure.group.position.set(offset - centre.x, 0, -centre.z);
-      this.scene.add(figure.group);
+      this.stage.scene.add(figure.group);
       this.figures.push(figure);
     });
 
     // Frame the figures' width and height; a long walk may leave the view, the user can orbit.
     const span = Math.max(spacing * characters.length, size.y * 1.4, 150);
     this.controls.target.set(0, bounds.min.y + size.y / 2, 0);
-    this.camera.position.set(0, this.controls.target.y + span * 0.25, span * 1.25 + size.z / 2);
+    this.stage.camera.position.set(0, this.controls.target.y + span * 0.25, span * 1.25 + size.z / 2);
     this.controls.update();
     this.clock.restart();
   }
@@ -88,10 +70,9 @@ export class SkeletonView {
 
   dispose(): void {
     cancelAnimationFrame(this.animationHandle);
-    this.resizeObserver.disconnect();
     this.clearFigures();
     this.controls.dispose();
-    this.renderer.dispose();
+    this.stage.dispose();
   }
 
   private readonly tick = (): void => {
@@ -99,20 +80,13 @@ export class SkeletonView {
     const frame = this.clock.frame(this.fps, this.frameCount);
     for (const figure of this.figures) figure.showFrame(frame);
     this.controls.update();
-    this.renderer.render(this.scene, this.camera);
+    this.stage.render();
   };
 
-  private resize(): void {
-    const width = Math.max(1, this.canvas.clientWidth);
-    const height = Math.max(1, this.canvas.clientHeight);
-    this.renderer.setSize(width, height, false);
-    this.camera.aspect = width / height;
-    this.camera.updateProjectionMatrix();
-  }
 
   private clearFigures(): void {
     for (const figure of this.figures) {
-      this.scene.remove(figure.group);
+      this.stage.scene.remove(figure.group);
       figure.dispose();
     }
     this.figures = [];

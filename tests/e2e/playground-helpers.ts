@@ -1,0 +1,87 @@
+/** Shared steps of the playground's browser tests. */
+import { readFileSync } from 'node:fs';
+import { expect, type Page } from '@playwright/test';
+import { mocapFile } from '../data-dir.ts';
+import type { CharacterFrameState } from '../../web/src/playground/test-hook.ts';
+
+/** Collects console errors and uncaught exceptions so each test can assert there were none. */
+export function watchForErrors(page: Page): string[] {
+  const errors: string[] = [];
+  page.on('console', (message) => {
+    if (message.type() === 'error') errors.push(message.text());
+  });
+  page.on('pageerror', (error) => errors.push(error.message));
+  return errors;
+}
+
+export async function figures(page: Page): Promise<{ cr: string; kbps: string; mean: string; max: string }> {
+  const read = async (id: string) => (await page.getByTestId(id).textContent()) ?? '';
+  return {
+    cr: await read('figure-cr'),
+    kbps: await read('figure-kbps'),
+    mean: await read('figure-err-mean'),
+    max: await read('figure-err-max'),
+  };
+}
+
+/** Drops files onto the drop zone the way a browser does (a DataTransfer of Files). */
+export async function dropFiles(page: Page, files: Array<{ name: string; text: string }>): Promise<void> {
+  const transfer = await page.evaluateHandle((list) => {
+    const data = new DataTransfer();
+    for (const { name, text } of list) data.items.add(new File([text], name, { type: 'text/plain' }));
+    return data;
+  }, files);
+  await page.getByTestId('drop-zone').dispatchEvent('drop', { dataTransfer: transfer });
+}
+
+export function sharedFile(relativePath: string): { name: string; text: string } {
+  return { name: relativePath.slice(relativePath.lastIndexOf('/') + 1), text: readFileSync(mocapFile(relativePath), 'utf8') };
+}
+
+/** Opens a library clip and waits for its first decoded result. */
+export async function openLibraryClip(page: Page, id: string, frames: number): Promise<void> {
+  const select = page.getByTestId('clip-select');
+  await expect(select).toBeEnabled();
+  await select.selectOption(`data:${id}`);
+  await expect(page.getByTestId('status')).toContainText(`: ${frames} frames`);
+  await expect(page.getByTestId('figure-cr')).toHaveText(/^\d+(\.\d+)?:1$/);
+}
+
+export async function characterStates(page: Page): Promise<CharacterFrameState[]> {
+  return page.evaluate(() => window.__playground!.characters());
+}
+
+/** A cheap fingerprint of the canvas pixels, to see that the picture changed. */
+export async function canvasFingerprint(page: Page): Promise<number> {
+  return page.getByTestId('viewer-canvas').evaluate((canvas: HTMLCanvasElement) => {
+    const copy = document.createElement('canvas');
+    copy.width = canvas.width;
+    copy.height = canvas.height;
+    const context = copy.getContext('2d')!;
+    context.drawImage(canvas, 0, 0);
+    const { data } = context.getImageData(0, 0, copy.width, copy.height);
+    let hash = 0;
+    for (let i = 0; i < data.length; i += 4) hash = (hash * 31 + data[i] * 3 + data[i + 1] * 5 + data[i + 2] * 7) | 0;
+    return hash;
+  });
+}
+
+/** Counts canvas pixels tinted like each character (blue original, orange decoded). */
+export async function characterPixels(page: Page): Promise<{ original: number; decoded: number }> {
+  return page.getByTestId('viewer-canvas').evaluate((canvas: HTMLCanvasElement) => {
+    const copy = document.createElement('canvas');
+    copy.width = canvas.width;
+    copy.height = canvas.height;
+    const context = copy.getContext('2d')!;
+    context.drawImage(canvas, 0, 0);
+    const { data } = context.getImageData(0, 0, copy.width, copy.height);
+    let original = 0;
+    let decoded = 0;
+    for (let i = 0; i < data.length; i += 4) {
+      const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
+      if (b > r + 50 && b > g + 20) original++;
+      if (r > b + 60 && r > g + 20) decoded++;
+    }
+    return { original, decoded };
+  });
+}

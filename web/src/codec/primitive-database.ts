@@ -1,0 +1,33 @@
+/**
+ * The primitive database the `primitives` codec needs (thesis ch. 5), made in the browser:
+ * trained in the worker on clips from the clip library, by default the thesis's training set.
+ */
+import { libraryClips } from '../library/clip-library.ts';
+import { stemOf } from '../library/clip-pairing.ts';
+import type { LibraryIndex } from '../library/library-index.ts';
+import type { CodecClient } from './codec-client.ts';
+import type { PrimitiveDatabaseInfo } from './codec-protocol.ts';
+
+/** The thesis's training clips (CMU 02_02 and 61_04), as `mocap-codec db build --train` takes them. */
+export const THESIS_TRAINING_CLIPS = ['asf-amc/02/02_02.amc', 'asf-amc/61/61_04.amc'];
+
+/**
+ * Trains (or reuses, when the worker already holds one trained on the same clips) the database
+ * on `training` — library paths or clip names, in order — and makes it the worker's database.
+ */
+export async function buildLibraryDatabase(
+  client: CodecClient,
+  index: LibraryIndex,
+  training: readonly string[] = THESIS_TRAINING_CLIPS,
+): Promise<{ info: PrimitiveDatabaseInfo; bytes: Uint8Array }> {
+  const entries = training.map((wanted) => index.clips.find((e) => e.id === wanted || e.name === wanted || e.name === stemOf(wanted)));
+  const missing = training.filter((_, i) => entries[i] === undefined);
+  if (missing.length > 0) {
+    throw new Error(
+      `the primitive database is trained on ${training.join(' + ')}; not in the data folder (${index.dataDir ?? 'none'}): ${missing.join(', ')}`,
+    );
+  }
+  const clips = libraryClips({ ...index, clips: entries.filter((e) => e !== undefined) });
+  const sources = await Promise.all(clips.map((clip) => clip.load()));
+  return client.call({ kind: 'buildPrimitiveDatabase', training: sources });
+}

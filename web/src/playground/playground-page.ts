@@ -1,0 +1,448 @@
+/**
+ * The codec playground: pick or drop a clip, pick any registered codec and drag its knob; the
+ * decoded motion, CR, kbit/s and error update while dragging (codec work in the worker, stale
+ * requests dropped). Original and decoded play side by side or overlaid on one clock, with
+ * per-joint error heat, R–D plots, exports and a shareable link.
+ */
+import { CodecClient, StaleRequestError } from '../codec/codec-client.ts';
+import type { SkeletonMotion } from '../codec/codec-protocol.ts';
+import type { CodecDescription, CodecParams, EvaluationReport } from '../codec/wasm-codec.ts';
+import { droppedClips, fetchClipMetadata, fetchLibraryIndex, libraryClips, type LibraryClip } from '../library/clip-library.ts';
+import type { ClipMetadataFile } from '../library/clip-metadata.ts';
+import type { LibraryIndex } from '../library/library-index.ts';
+import { ComparisonView, type ViewMode } from '../viewer/comparison-view.ts';
+import { characterToGlb } from '../viewer/gltf-export.ts';
+import { DEFAULT_HEAT_MAX_CM, heatLegendGradient } from '../viewer/heat-colors.ts';
+import type { RiggedMotion } from '../viewer/motion-animation.ts';
+import { BusyIndicator } from './busy-indicator.ts';
+import { CodecControls } from './codec-controls.ts';
+import { CrowdPanel } from './crowd-panel.ts';
+import { downloadFile, exportBaseName } from './downloads.ts';
+import { watchDropZone } from './drop-zone.ts';
+import { formatCm, formatKbps, formatRatio } from './figures.ts';
+import { knobScale } from './knob-scale.ts';
+import { LatencyMeter } from './latency-meter.ts';
+import { MeasuredPoints } from './measured-points.ts';
+import { playgroundElements } from './page-elements.ts';
+import { PrimitiveDbPanel } from './primitive-db-panel.ts';
+import { ChartSlot, showCrVsKnob, showErrorVsCr, showJointErrors } from './rd-plots.ts';
+import { runSweep } from './rd-sweep.ts';
+import { readShareState, shareUrl } from './share-url.ts';
+import { exposeTestHook } from './test-hook.ts';
+import { TimelineControls } from './timeline-controls.ts';
+
+const DEFAULT_CODEC = 'wavelet';
+/** Bindings the crowd view needs (the SPIHT codec work adds them). */
+const CROWD_BINDINGS = ['crowdBudgets', 'truncateStream'];
+
+interface LastResult {
+  stream: Uint8Array;
+  codec: string;
+  knob: string;
+  knobValue: number | string;
+}
+
+export function startPlayground(root: Document): void {
+  const ui = playgroundElements(root);
+  const client = new CodecClient();
+  const view = new ComparisonView(ui.canvas);
+  const busy = new BusyIndicator(ui.busy, ui.busyText);
+  const latency = new LatencyMeter();
+  /** Request → decoded motion back from the worker: the codec's share of `latency`. */
+  const roundTrip = new LatencyMeter();
+  const measured = new MeasuredPoints();
+  const charts = {
+    crKnob: new ChartSlot(ui.plots.crKnob),
+    errCr: new ChartSlot(ui.plots.errCr),
+    jointError: new ChartSlot(ui.plots.jointError),
+  };
+  const clipsByKey = new Map<string, LibraryClip>();
+  let codecs: CodecDescription[] = [];
+  /** Optional bindings present in the codec module (see codec-worker.ts). */
+  let optionalExports: string[] = [];
+  let codec: CodecDescription | undefined;
+  let controls: CodecControls | undefined;
+  let loaded: { key: string; name: string } | undefined;
+  let last: LastResult | undefined;
+  let sweepAbort: AbortController | undefined;
+  /** Bumped on every pick, so a slow read of an earlier pick cannot overtake a later one. */
+  let pickCount = 0;
+  let metadata: ClipMetadataFile = { clips: {} };
+  let libraryIndex: LibraryIndex | undefined;
+
+  const timeline = new TimelineControls(ui.timeline, view, {
+    o: () => setMode(view.viewMode === 'overlay' ? 'side-by-side' : 'overlay'),
+    h: () => {
+      ui.view.heat.checked = !ui.view.heat.checked;
+      applyHeat();
+    },
+    l: () => {
+      ui.timeline.loop.checked = !ui.timeline.loop.checked;
+      view.clock.loop = ui.timeline.loop.checked;
+    },
+  });
+  view.onRender = (frame) => timeline.showFrame(frame);
+
+  const setStatus = (text: string): void => {
+    ui.status.textContent = text;
+  };
+  /** Problems with the files of the last drop stay up until the next pick; action errors until the next success. */
+  const messages = { fileProblems: [] as string[], actionError: '' };
+  const renderMessages = (): void => {
+    const text = [...messages.fileProblems, messages.actionError].filter((m) => m !== '').join('\n');
+    ui.error.textContent = text;
+    ui.error.hidden = text === '';
+  };
+  const showError = (error: unknown): void => {
+    if (error instanceof StaleRequestError) return;
+    messages.actionError = error instanceof Error ? error.message : String(error);
+    renderMessages();
+  };
+  const clearError = (): void => {
+    messages.actionError = '';
+    renderMessages();
+  };
+  const showFileProblems = (problems: string[]): void => {
+    messages.fileProblems = problems;
+    renderMessages();
+  };
+
+  const crowd = new CrowdPanel(ui.crowd, client, asRigged, showError);
+  const primitiveDb = new PrimitiveDbPanel(ui.codecNotice, client, () => libraryIndex, () => {
+    if (controls) void evaluate(controls.current(), performance.now()).catch(showError);
+  });
+
+  function addClipOptions(clips: LibraryClip[], groupLabel: string): void {
+    if (clips.length === 0) return;
+    const group = root.createElement('optgroup');
+    group.label = groupLabel;
+    for (const clip of clips) {
+      clipsByKey.set(clip.key, clip);
+      group.append(new Option(clip.label, clip.key));
+    }
+    ui.clipSelect.append(group);
+    ui.clipSelect.disabled = false;
+  }
+
+  async function openClip(key: string): Promise<void> {
+    const clip = clipsByKey.get(key);
+    if (clip === undefined) return;
+    const pick = ++pickCount;
+    clearError();
+    setStatus(`Reading ${clip.label}…`);
+    let motion: SkeletonMotion;
+    try {
+      const source = await busy.track(`Reading ${clip.label}…`, clip.load());
+      if (pick !== pickCount) return;
+      motion = await busy.track(
+        `Parsing ${clip.label}…`,
+        client.call({ kind: 'loadClip', clipKey: key, source, rig: true }, 'load'),
+      );
+    } catch (error) {
+      if (error instanceof StaleRequestError || pick !== pickCount) return;
+      // The previous clip stays on screen and selected; the message says what was wrong.
+      ui.clipSelect.value = loaded?.key ?? '';
+      setStatus(loaded ? `Could not open ${clip.label}; still showing ${loaded.name}.` : `Could not open ${clip.label}. No clip open.`);
+      throw new Error(`Could not open ${clip.label}: ${error instanceof Error ? error.message : String(error)}`);
+    }
+    sweepAbort?.abort(); // a sweep belongs to the clip it started on
+    if (loaded !== undefined && loaded.key !== key) void client.call({ kind: 'releaseClip', clipKey: loaded.key });
+    loaded = { key, name: motion.info.name };
+    last = undefined;
+    measured.clear();
+    latency.reset();
+    roundTrip.reset();
+    const fps = clip.fps ?? motion.frameRate;
+    const rigged = asRigged(motion);
+    view.setMotions(rigged, rigged, fps);
+    crowd.setClip({ key, motion: rigged, fps }, crowdAvailable());
+    timeline.reset();
+    setStatus(describeMotion(motion, fps));
+    ui.sweep.start.disabled = codecs.length === 0;
+    if (controls !== undefined) await evaluate(controls.current());
+  }
+
+  /**
+   * Two requests per knob position: `decode` (encode + decode, the picture) first, then
+   * `measure` (the figures). The picture does not wait for the error report, and while the
+   * knob is dragged the worker drops both kinds of superseded request.
+   */
+  async function evaluate(params: CodecParams, inputAt?: number): Promise<void> {
+    if (loaded === undefined || codec === undefined || controls === undefined) return;
+    const { key } = loaded;
+    const current = codec;
+    if (current.name === 'primitives' && !primitiveDb.loaded) {
+      setStatus('Build or load a primitive database (next to the codec) to encode with primitives.');
+      return;
+    }
+    const knobValue = params[current.knob];
+    const started = performance.now();
+    const picture = busy.track(
+      `Encoding with ${current.name}…`,
+      client.call({ kind: 'decode', clipKey: key, codec: current.name, params, rig: true }, 'preview'),
+    );
+    const figures = client.call({ kind: 'measure', clipKey: key, codec: current.name, params }, 'report');
+    figures.catch(() => undefined); // awaited below unless the picture is already stale
+    const { decoded, stream } = await picture;
+    if (key !== loaded?.key || current !== codec) return;
+    const codecMs = performance.now() - started;
+    if (inputAt !== undefined) roundTrip.record(codecMs);
+    const shownAt = await view.replaceDecoded(asRigged(decoded));
+    if (inputAt !== undefined) latency.record(shownAt - inputAt);
+    last = { stream, codec: current.name, knob: current.knob, knobValue };
+    clearError();
+    for (const button of [ui.exports.bvh, ui.exports.gltf, ui.exports.stream]) button.disabled = false;
+    setStatus(`${describeMotion(decoded, view.fps, loaded.name)} · ${current.name} ${current.knob}=${knobValue} decoded in ${Math.round(codecMs)} ms`);
+
+    const report = await figures;
+    if (key !== loaded?.key || current !== codec) return;
+    showFigures(report);
+    updateShareLink();
+    measured.addReport(current.name, current.knob, Number(knobValue), report);
+    showPlots();
+    showJointErrors(
+      charts.jointError,
+      report.per_joint.map((j) => ({
+        joint: String(j.joint),
+        meanCm: Number(j.pos_err_mean_cm),
+        maxCm: Number(j.pos_err_max_cm),
+      })),
+    );
+  }
+
+  function showFigures(report: EvaluationReport): void {
+    ui.figures.cr.textContent = formatRatio(report.cr);
+    ui.figures.kbps.textContent = formatKbps(report.kbps);
+    ui.figures.errMean.textContent = formatCm(report.pos_err_mean_cm);
+    ui.figures.errMax.textContent = formatCm(report.pos_err_max_cm);
+    const summary = latency.summary();
+    ui.figures.latency.textContent =
+      summary === undefined
+        ? '–'
+        : `${Math.round(summary.lastMs)} ms (median ${Math.round(summary.medianMs)} ms of ${summary.count})`;
+  }
+
+  function showPlots(): void {
+    if (codec !== undefined) {
+      const sweep = measured.sweep(codec.name);
+      const knob = codec.params.find((p) => p.name === codec?.knob);
+      if (sweep && knob) showCrVsKnob(charts.crKnob, sweep, knobScale(knob).logarithmic);
+    }
+    showErrorVsCr(charts.errCr, measured.all());
+  }
+
+  function selectCodec(name: string, knobValue?: number): void {
+    const next = codecs.find((c) => c.name === name) ?? codecs[0];
+    if (next === undefined) return;
+    codec = next;
+    latency.reset();
+    roundTrip.reset();
+    ui.codecSelect.value = next.name;
+    ui.codecDescription.textContent = next.description;
+    controls?.dispose();
+    controls = new CodecControls(next, ui.knob, (params) => void evaluate(params, performance.now()).catch(showError));
+    if (knobValue !== undefined) controls.setKnob(knobValue);
+    describeCodecNeeds(next);
+    showPlots();
+  }
+
+  /** A codec that needs resources (the primitive database) offers them instead of failing. */
+  function describeCodecNeeds(next: CodecDescription): void {
+    const needsDatabase = next.name === 'primitives';
+    const canLoad = ['loadPrimitiveDatabase', 'PrimitiveDatabaseBuilder'].every((name) => optionalExports.includes(name));
+    primitiveDb.show(needsDatabase && canLoad);
+    ui.codecNotice.hidden = !needsDatabase || canLoad;
+    ui.codecNotice.textContent =
+      'The primitives codec encodes motion against a database of motion primitives, but this build of the codec ' +
+      'module cannot load or build one (no loadPrimitiveDatabase / PrimitiveDatabaseBuilder binding).';
+  }
+
+  function setMode(mode: ViewMode): void {
+    view.setMode(mode);
+    ui.view.mode.value = mode;
+    ui.captions.classList.toggle('overlay', mode === 'overlay');
+  }
+
+  function applyHeat(): void {
+    const maxCm = Number(ui.view.heatMax.value) || DEFAULT_HEAT_MAX_CM;
+    view.setHeat(ui.view.heat.checked ? maxCm : undefined);
+    ui.view.legend.hidden = !ui.view.heat.checked;
+    ui.view.legendTop.textContent = `${maxCm} cm`;
+  }
+
+  function crowdAvailable(): boolean {
+    return CROWD_BINDINGS.every((name) => optionalExports.includes(name));
+  }
+
+  function currentShareState() {
+    return { clip: loaded?.key, codec: codec?.name, knob: controls?.knobValue };
+  }
+
+  function updateShareLink(): void {
+    const url = shareUrl(location.href, currentShareState());
+    history.replaceState(history.state, '', url);
+    ui.exports.shareLink.href = url;
+    ui.exports.copyLink.disabled = false;
+  }
+
+  async function runRdSweep(): Promise<void> {
+    if (loaded === undefined) return;
+    sweepAbort?.abort();
+    const abort = (sweepAbort = new AbortController());
+    ui.sweep.start.disabled = true;
+    ui.sweep.cancel.hidden = false;
+    ui.sweep.progress.value = 0;
+    ui.sweep.status.textContent = 'Sweeping…';
+    const key = loaded.key;
+    try {
+      const sweeps = await runSweep(
+        client,
+        key,
+        codecs,
+        (done, total, partial) => {
+          ui.sweep.progress.value = done / total;
+          ui.sweep.status.textContent = `${done} / ${total} encodings`;
+          if (key === loaded?.key) {
+            measured.addSweeps(partial);
+            showPlots();
+          }
+        },
+        abort.signal,
+      );
+      const problems = sweeps.filter((s) => s.problem).map((s) => `${s.codec}: ${s.problem}`);
+      ui.sweep.status.textContent = abort.signal.aborted
+        ? `Cancelled after ${ui.sweep.status.textContent}.`
+        : `Done: ${sweeps.reduce((n, s) => n + s.points.length, 0)} encodings.${problems.length ? ` Skipped ${problems.join('; ')}` : ''}`;
+    } finally {
+      ui.sweep.start.disabled = false;
+      ui.sweep.cancel.hidden = true;
+    }
+  }
+
+  async function exportBvh(): Promise<void> {
+    if (loaded === undefined || last === undefined) return;
+    const text = await busy.track('Writing BVH…', client.call({ kind: 'exportDecodedBvh', clipKey: loaded.key }));
+    downloadFile(`${exportBaseName(loaded.name, last.codec, last.knob, last.knobValue)}.bvh`, text, 'text/plain');
+  }
+
+  async function exportGltf(): Promise<void> {
+    if (loaded === undefined || last === undefined || view.decoded === undefined) return;
+    const name = exportBaseName(loaded.name, last.codec, last.knob, last.knobValue);
+    const glb = await busy.track('Writing glTF…', characterToGlb(view.decoded, name));
+    downloadFile(`${name}.glb`, glb, 'model/gltf-binary');
+  }
+
+  function downloadStream(): void {
+    if (loaded === undefined || last === undefined) return;
+    const bytes = last.stream.slice();
+    downloadFile(`${exportBaseName(loaded.name, last.codec, last.knob, last.knobValue)}.mcs`, bytes, 'application/octet-stream');
+  }
+
+  ui.clipSelect.addEventListener('change', () => {
+    showFileProblems([]);
+    void openClip(ui.clipSelect.value).catch(showError);
+  });
+  ui.codecSelect.addEventListener('change', () => {
+    selectCodec(ui.codecSelect.value);
+    // The figures belong to the previous codec until the new one answers.
+    for (const figure of Object.values(ui.figures)) figure.textContent = '–';
+    if (controls) void evaluate(controls.current(), performance.now()).catch(showError);
+  });
+  ui.view.mode.addEventListener('change', () => setMode(ui.view.mode.value as ViewMode));
+  ui.view.heat.addEventListener('change', applyHeat);
+  ui.view.heatMax.addEventListener('change', applyHeat);
+  ui.view.legendBar.style.background = heatLegendGradient();
+  ui.exports.bvh.addEventListener('click', () => void exportBvh().catch(showError));
+  ui.exports.gltf.addEventListener('click', () => void exportGltf().catch(showError));
+  ui.exports.stream.addEventListener('click', downloadStream);
+  ui.exports.copyLink.addEventListener('click', () => {
+    navigator.clipboard.writeText(ui.exports.shareLink.href).then(
+      () => setStatus('Link copied.'),
+      () => setStatus(`Copy this link: ${ui.exports.shareLink.href}`),
+    );
+  });
+  ui.sweep.start.addEventListener('click', () => void runRdSweep().catch(showError));
+  ui.sweep.cancel.addEventListener('click', () => sweepAbort?.abort());
+  window.addEventListener('resize', () => Object.values(charts).forEach((c) => c.resize()));
+  watchDropZone(ui.dropZone, ui.fileInput, (files) => {
+    const { clips, problems } = droppedClips(files, metadata);
+    showFileProblems(problems);
+    addClipOptions(clips, 'Dropped files');
+    if (clips.length > 0) {
+      ui.clipSelect.value = clips[0].key;
+      void openClip(clips[0].key).catch(showError);
+    }
+  });
+
+  async function showLibrary(): Promise<void> {
+    const index = await fetchLibraryIndex();
+    libraryIndex = index;
+    ui.clipSelect.replaceChildren(new Option(index.clips.length > 0 ? 'Choose a clip…' : 'No clips listed', ''));
+    ui.clipSelect.disabled = index.clips.length === 0;
+    addClipOptions(libraryClips(index), index.dataDir ?? 'Data folder');
+    if (index.problems !== undefined) showFileProblems(index.problems);
+    setStatus(
+      index.clips.length > 0
+        ? `${index.clips.length} clips in ${index.dataDir}. Choose one, or drop your own files.`
+        : (index.message ?? 'No clips found.'),
+    );
+  }
+
+  async function setUpCodecs(): Promise<void> {
+    const [list, capabilities] = await Promise.all([client.call({ kind: 'listCodecs' }), client.call({ kind: 'capabilities' })]);
+    codecs = list;
+    if (codecs.length === 0) throw new Error('the codec module registers no codecs');
+    ui.codecSelect.replaceChildren(...codecs.map((c) => new Option(c.name, c.name)));
+    ui.codecSelect.disabled = false;
+    optionalExports = capabilities.exports;
+    ui.streamingAvailability.textContent = describeCrowdSupport(capabilities.exports);
+  }
+
+  /** Restores a shared link once both the clip list and the codecs are known. */
+  async function restoreSharedState(): Promise<void> {
+    const shared = readShareState(location.search);
+    selectCodec(shared.codec ?? DEFAULT_CODEC, shared.knob);
+    if (shared.clip !== undefined && clipsByKey.has(shared.clip)) {
+      ui.clipSelect.value = shared.clip;
+      await openClip(shared.clip);
+    } else if (loaded !== undefined) {
+      // A clip picked while the codec was still loading gets its first evaluation now.
+      await evaluate(controls!.current());
+    }
+  }
+
+  // Independent on purpose: the listing (and its no-data advice) shows even if the codec fails.
+  // Metadata only refines dropped CMU files; without it they are read with default fps/unit.
+  fetchClipMetadata().then(
+    (meta) => (metadata = meta),
+    () => undefined,
+  );
+  const library = showLibrary().catch((error: unknown) => {
+    setStatus('Could not read the clip list.');
+    showError(error);
+  });
+  const codecsReady = setUpCodecs().catch((error: unknown) => {
+    showError(new Error(`Codec unavailable: ${error instanceof Error ? error.message : String(error)}`));
+    throw error;
+  });
+  Promise.all([library, codecsReady])
+    .then(restoreSharedState)
+    .catch(showError);
+
+  exposeTestHook(view, latency, roundTrip);
+}
+
+function asRigged(motion: SkeletonMotion): RiggedMotion {
+  if (motion.rig === undefined) throw new Error('the codec worker sent a motion without bone data');
+  return { ...motion, rig: motion.rig };
+}
+
+function describeMotion(motion: SkeletonMotion, fps: number, name = motion.info.name): string {
+  return `${name}: ${motion.frameCount} frames, ${motion.jointCount} joints, ${fps} fps`;
+}
+
+function describeCrowdSupport(exports: readonly string[]): string {
+  const missing = CROWD_BINDINGS.filter((name) => !exports.includes(name));
+  if (missing.length === 0) return 'Drag to orbit, scroll to move closer or farther: the budget follows the distances.';
+  return `The crowd view needs the codec bindings ${missing.join(', ')}, which this build of the codec module does not export.`;
+}
