@@ -1,4 +1,12 @@
 /** Entry point of the web app. */
-import { startFirstPage } from './playground/first-page.ts';
+import { startPlayground } from './playground/playground-page.ts';
 
-startFirstPage(document);
+const route = new URLSearchParams(window.location.search);
+if (route.has('study')) {
+  // Participant view of a protocol (study-protocols/); builds its own DOM.
+  void import('./study/study-app.ts').then(({ startStudy, studyOptions }) => startStudy(document, studyOptions(route)));
+} else if (route.has('results')) {
+  void import('./analysis/results-page.ts').then(({ startResultsPage }) => startResultsPage(document));
+} else {
+  startPlayground(document);
+}

@@ -1,0 +1,371 @@
+/**
+ * The participant view: `/?study=<protocol id>&participant=<id>`. Renders the phase the
+ * StudySession is in; every button goes through the session, which saves before the screen
+ * changes. Stimuli come from the codec worker; the next trial's are prepared while the
+ * current one plays.
+ */
+import { CodecClient } from '../codec/codec-client.ts';
+import { fetchLibraryIndex } from '../library/clip-library.ts';
+import { SkeletonView, type CharacterSpec } from '../viewer/skeleton-view.ts';
+import { button, el, paragraphs } from './dom.ts';
+import { FrameTimer } from './frame-timing.ts';
+import type { Page, Protocol } from './protocol.ts';
+import { loadProtocol } from './protocol-library.ts';
+import { download, toCsv, toJson } from './results-export.ts';
+import { uploadResults } from './results-upload.ts';
+import { scaleValues, type DscqsParams, type RatingParams } from './rating-params.ts';
+import type { TrialResponse } from './study-records.ts';
+import { StudySession } from './study-session.ts';
+import { StudyStore } from './study-store.ts';
+import { STUDY_CSS } from './study-styles.ts';
+import { CrowdView } from './stimulus-crowd-view.ts';
+import { StimulusPreparer, type Stimulus } from './stimulus-preparer.ts';
+import { plannedTestTrials, type TrialSpec } from './trial-plan.ts';
+
+/** Both characters share one colour: nothing on screen hints at which is the original. */
+const FIGURE_COLOR = '#c9ced8';
+
+export interface StudyOptions {
+  studyId: string;
+  participant: string;
+  /** Dev/test builds only: expose window.__studyAutomation. */
+  automation: boolean;
+  /** With automation: enable responses without waiting for the presentation. */
+  fast: boolean;
+  params: URLSearchParams;
+}
+
+export function studyOptions(params: URLSearchParams): StudyOptions {
+  const testBuild = import.meta.env.DEV || import.meta.env.MODE === 'test';
+  const automation = testBuild && params.get('automation') === '1';
+  return {
+    studyId: params.get('study') ?? '',
+    participant: params.get('participant') ?? '',
+    automation,
+    fast: automation && params.get('fast') === '1',
+    params,
+  };
+}
+
+/** What the automation hook reads; kept outside the DOM on purpose. */
+export interface LiveTrial {
+  trial: TrialSpec;
+  sequence: number;
+  ready: boolean;
+}
+
+export async function startStudy(document: Document, options: StudyOptions): Promise<void> {
+  const style = el(document, 'style', { text: STUDY_CSS });
+  const root = el(document, 'main', { className: 'study', testId: 'study' });
+  document.head.append(style);
+  document.body.replaceChildren(root);
+  document.title = 'Study';
+  const fail = (error: unknown) => {
+    root.replaceChildren(el(document, 'div', { className: 'card' }, [
+      el(document, 'h1', { text: 'This study cannot start' }),
+      el(document, 'p', { className: 'error', testId: 'study-error', text: error instanceof Error ? error.message : String(error) }),
+    ]));
+  };
+  try {
+    if (!/^[A-Za-z0-9_.-]{1,128}$/.test(options.participant)) throw new Error('participant: the link needs &participant=<id> (letters, digits, _ . -)');
+    const { protocol, hash } = await loadProtocol(options.studyId);
+    const recruitment = Object.fromEntries((protocol.recruitment?.params ?? []).flatMap((name) => {
+      const value = options.params.get(name);
+      return value === null ? [] : [[name, value]];
+    }));
+    const store = await StudyStore.open();
+    const session = await StudySession.open(store, { protocol, protocolHash: hash, participant: options.participant, recruitment });
+    const client = new CodecClient();
+    const preparer = new StimulusPreparer(client, protocol, await fetchLibraryIndex());
+    await preparer.checkCodec();
+    const app = new StudyApp(document, root, session, preparer, options);
+    // The constant condition lets a production build drop the hook's module entirely.
+    if ((import.meta.env.DEV || import.meta.env.MODE === 'test') && options.automation) {
+      const { installAutomation } = await import('./automation.ts');
+      installAutomation(window, session, () => app.live);
+    }
+    await app.render();
+  } catch (error) {
+    fail(error);
+  }
+}
+
+class StudyApp {
+  live: LiveTrial | null = null;
+  private readonly stage: HTMLElement;
+  private readonly canvas: HTMLCanvasElement;
+  private readonly grey: HTMLElement;
+  private readonly stageLabel: HTMLElement;
+  private view: SkeletonView | null = null;
+  private crowdView: CrowdView | null = null;
+  private readonly timer = new FrameTimer();
+  private presentationToken = 0;
+  private keyHandler: ((event: KeyboardEvent) => void) | null = null;
+
+  constructor(
+    private readonly document: Document,
+    private readonly root: HTMLElement,
+    private readonly session: StudySession,
+    private readonly preparer: StimulusPreparer,
+    private readonly options: StudyOptions,
+  ) {
+    this.canvas = el(document, 'canvas', { testId: 'study-canvas' });
+    this.grey = el(document, 'div', { className: 'grey-card' });
+    this.stageLabel = el(document, 'div', { className: 'stage-label' });
+    this.stage = el(document, 'div', { className: 'stage' }, [this.canvas, this.grey, this.stageLabel]);
+  }
+
+  private get protocol(): Protocol {
+    return this.session.protocol;
+  }
+
+  async render(): Promise<void> {
+    this.live = null;
+    this.presentationToken++;
+    this.setKeys(null);
+    const { phase } = this.session;
+    const p = this.protocol;
+    if (phase === 'consent') {
+      this.page(p.consent, [button(this.document, p.consent.acceptLabel, 'consent-accept', () => this.act(() => this.session.acceptConsent()))]);
+    } else if (phase === 'instructions') {
+      const i = this.session.record.instructionPage;
+      const last = i + 1 >= p.instructions.length;
+      this.page(p.instructions[i], [button(this.document, last ? 'Start' : 'Next', last ? 'start' : 'next', () => this.act(() => this.session.continue()))]);
+    } else if (phase === 'break') {
+      this.page({ title: 'Break', paragraphs: [p.breaks?.message ?? 'Take a short break.'] }, [button(this.document, 'Continue', 'next', () => this.act(() => this.session.continue()))]);
+    } else if (phase === 'debrief' && p.debrief !== undefined) {
+      this.page(p.debrief, [button(this.document, 'Next', 'next', () => this.act(() => this.session.continue()))]);
+    } else if (phase === 'completion') {
+      await this.complete();
+    } else {
+      await this.showTrial(this.session.currentTrial()!);
+    }
+  }
+
+  private act(step: () => Promise<void>): void {
+    step().then(() => this.render()).catch((error: unknown) => this.showError(error));
+  }
+
+  private page(page: Page, actions: HTMLElement[]): void {
+    this.root.replaceChildren(el(this.document, 'div', { className: 'card' }, [
+      el(this.document, 'h1', { text: page.title }),
+      ...paragraphs(this.document, page.paragraphs),
+      el(this.document, 'div', { className: 'controls' }, actions),
+    ]));
+  }
+
+  /** Answers stay stored; the participant sees why the study stopped (a reload retries). */
+  private showError(error: unknown): void {
+    this.presentationToken++;
+    this.live = null;
+    this.root.replaceChildren(el(this.document, 'div', { className: 'card' }, [
+      el(this.document, 'h1', { text: 'The study stopped' }),
+      el(this.document, 'p', { className: 'error', testId: 'study-error', text: error instanceof Error ? error.message : String(error) }),
+      el(this.document, 'p', { className: 'muted', text: 'Your answers so far are saved. Reload the page to try again.' }),
+    ]));
+  }
+
+  private progress(trial: TrialSpec): HTMLElement {
+    const planned = plannedTestTrials({ protocol: this.protocol, participant: this.session.record.participant });
+    const label = trial.block === 'training'
+      ? `Practice ${trial.index + 1} of ${this.protocol.training?.trials.length ?? 0}`
+      : planned !== null ? `Trial ${trial.index + 1} of ${planned}` : `Trial ${trial.index + 1}`;
+    const fraction = trial.block === 'training' || planned === null ? null : trial.index / planned;
+    return el(this.document, 'div', {}, [
+      el(this.document, 'div', { className: 'muted', testId: 'progress', text: label }),
+      fraction === null ? null : el(this.document, 'div', { className: 'progress' }, [el(this.document, 'div', { attrs: { style: `width:${(100 * fraction).toFixed(1)}%` } })]),
+    ]);
+  }
+
+  private async showTrial(trial: TrialSpec): Promise<void> {
+    const token = this.presentationToken;
+    const status = el(this.document, 'p', { className: 'muted', testId: 'trial-status', text: 'Preparing…' });
+    const controls = el(this.document, 'div', { className: 'controls' });
+    this.grey.hidden = true;
+    this.stageLabel.textContent = '';
+    this.root.replaceChildren(this.progress(trial), el(this.document, 'h1', { text: trial.question }), this.stage, status, controls);
+    if (this.protocol.presentation.layout === 'crowd') this.crowdView ??= new CrowdView(this.canvas, FIGURE_COLOR);
+    else this.view ??= new SkeletonView(this.canvas);
+    const stimulus = await this.preparer.prepare(trial);
+    if (token !== this.presentationToken) return;
+    // Prepare the possible next trials while this one plays.
+    for (const next of this.session.upcomingTrials()) void this.preparer.prepare(next).catch(() => undefined);
+    status.textContent = '';
+    const presentedAt = new Date().toISOString();
+    this.timer.start();
+    let enabledAt = performance.now();
+    const submit = (response: TrialResponse) => {
+      if (this.live === null || this.live.trial.id !== trial.id || !this.live.ready) return;
+      this.live = { ...this.live, ready: false };
+      const timing = this.timer.stop();
+      const rtMs = performance.now() - enabledAt;
+      this.act(async () => {
+        const record = await this.session.answer(trial, { response, rtMs, timing, presentedAt, cr: stimulus.test.cr });
+        // Practice feedback (protocol training.feedback), shown after the answer is stored.
+        if (record !== null && record.block === 'training' && record.correct !== null && this.protocol.training?.feedback === true) {
+          status.textContent = record.correct ? 'Correct: that was the original.' : 'Not quite: the other one was the original.';
+          await wait(this.options.fast ? 0 : 1500);
+        }
+      });
+    };
+    const enable = this.buildControls(trial, controls, submit);
+    this.live = { trial, sequence: this.session.record.answered, ready: false };
+    const ready = () => {
+      if (token !== this.presentationToken) return;
+      enabledAt = performance.now();
+      enable();
+      this.live = { trial, sequence: this.session.record.answered, ready: true };
+    };
+    const presentation = trial.kind === 'dscqs' ? this.playDscqs(trial, stimulus, token) : this.playTogether(trial, stimulus);
+    if (this.options.fast) ready();
+    else void presentation.then(ready);
+  }
+
+  /** 2AFC, rating and crowd: all characters at once, for `loops` plays of the clip. */
+  private playTogether(trial: TrialSpec, stimulus: Stimulus): Promise<void> {
+    const figure = (motion: CharacterSpec['motion']): CharacterSpec => ({ motion, color: FIGURE_COLOR });
+    let characters: CharacterSpec[];
+    if (trial.kind === '2afc') {
+      const pair = [stimulus.original, stimulus.test.motion];
+      characters = (trial.referenceSide === 'left' ? pair : pair.reverse()).map(figure);
+    } else if (this.crowdView !== null) {
+      const behind = trial.crowd.map((m, i) => ({ motion: stimulus.crowd[i].motion, distanceM: m.distanceM, offsetM: m.offsetM }));
+      this.crowdView.show([{ motion: stimulus.test.motion, distanceM: 0, offsetM: 0 }, ...behind], stimulus.fps);
+      return wait(this.loopMs(stimulus));
+    } else {
+      characters = [figure(stimulus.original), figure(stimulus.test.motion)];
+    }
+    this.view!.show(characters, stimulus.fps);
+    return wait(this.loopMs(stimulus));
+  }
+
+  /** BT.500 DSCQS: A, grey, B, grey, A*, grey, B*; the reference hidden at A or B. */
+  private async playDscqs(trial: TrialSpec, stimulus: Stimulus, token: number): Promise<void> {
+    const params = this.protocol.procedure.params as DscqsParams;
+    const a = trial.referenceSide === 'A' ? stimulus.original : stimulus.test.motion;
+    const b = trial.referenceSide === 'A' ? stimulus.test.motion : stimulus.original;
+    const duration = params.stimulusMs > 0 ? params.stimulusMs : this.loopMs(stimulus);
+    const sequence: [string, CharacterSpec['motion']][] = [['A', a], ['B', b], ['A*', a], ['B*', b]];
+    for (const [i, [label, motion]] of sequence.entries()) {
+      if (token !== this.presentationToken) return;
+      if (i > 0) {
+        this.grey.hidden = false;
+        this.stageLabel.textContent = '';
+        await wait(params.greyMs);
+        this.grey.hidden = true;
+      }
+      this.stageLabel.textContent = label;
+      this.view!.show([{ motion, color: FIGURE_COLOR }], stimulus.fps);
+      await wait(duration);
+    }
+    this.stageLabel.textContent = 'Rate A and B';
+  }
+
+  private loopMs(stimulus: Stimulus): number {
+    const loops = this.protocol.presentation.loops ?? 1;
+    return (loops * 1000 * stimulus.original.frameCount) / stimulus.fps;
+  }
+
+  /** Builds the response controls disabled; returns the function that enables them. */
+  private buildControls(trial: TrialSpec, controls: HTMLElement, submit: (r: TrialResponse) => void): () => void {
+    const d = this.document;
+    const buttons: HTMLButtonElement[] = [];
+    const make = (label: string, testId: string, onClick: () => void) => {
+      const b = button(d, label, testId, onClick);
+      b.disabled = true;
+      buttons.push(b);
+      return b;
+    };
+    if (trial.kind === '2afc') {
+      const p = this.protocol.presentation;
+      controls.append(
+        make(p.leftLabel ?? 'Left', 'choose-left', () => submit({ kind: '2afc', choice: 'left' })),
+        make(p.rightLabel ?? 'Right', 'choose-right', () => submit({ kind: '2afc', choice: 'right' })),
+      );
+      this.setKeys((event) => {
+        if (event.key === 'ArrowLeft') buttons[0].click();
+        if (event.key === 'ArrowRight') buttons[1].click();
+      });
+    } else if (trial.kind === 'dscqs') {
+      const { scale } = this.protocol.procedure.params as DscqsParams;
+      const chosen: { a: number | null; b: number | null } = { a: null, b: null };
+      // Not in `buttons`: it enables once both A and B are rated, not with the scale.
+      const next = button(d, 'Next', 'next', () => {
+        if (chosen.a !== null && chosen.b !== null) submit({ kind: 'dscqs', a: chosen.a, b: chosen.b });
+      });
+      next.disabled = true;
+      const row = (which: 'a' | 'b') => {
+        const rowButtons: HTMLButtonElement[] = [];
+        const cells = scaleValues(scale).map((value) => {
+          const label = scale.labels?.[value - scale.min] ? `${value} ${scale.labels[value - scale.min]}` : String(value);
+          const b = make(label, `rate-${which}-${value}`, () => {
+            chosen[which] = value;
+            for (const other of rowButtons) other.classList.toggle('selected', other === b);
+            next.disabled = chosen.a === null || chosen.b === null;
+          });
+          rowButtons.push(b);
+          return b;
+        });
+        return el(d, 'div', { className: 'scale-row' }, [el(d, 'strong', { text: which.toUpperCase() }), ...cells]);
+      };
+      controls.append(row('a'), row('b'), next);
+    } else {
+      const { scale } = this.protocol.procedure.params as RatingParams;
+      controls.append(el(d, 'div', { className: 'scale-row' }, scaleValues(scale).map((value) =>
+        make(String(value), `rate-${value}`, () => submit({ kind: 'rating', score: value })),
+      )));
+      // Digit keys pick the whole-number scores.
+      this.setKeys((event) => {
+        if (/^[0-9]$/.test(event.key)) d.querySelector<HTMLButtonElement>(`[data-testid="rate-${event.key}"]`)?.click();
+      });
+    }
+    return () => {
+      for (const b of buttons) b.disabled = false;
+    };
+  }
+
+  private setKeys(handler: ((event: KeyboardEvent) => void) | null): void {
+    if (this.keyHandler !== null) this.document.removeEventListener('keydown', this.keyHandler);
+    this.keyHandler = handler;
+    if (handler !== null) this.document.addEventListener('keydown', handler);
+  }
+
+  /** Stores (and uploads, if configured) before showing the end and redirecting. */
+  private async complete(): Promise<void> {
+    const d = this.document;
+    const p = this.protocol;
+    const records = await this.session.trials();
+    const status = el(d, 'p', { className: 'muted', testId: 'completion-status', text: 'Your answers are stored on this device.' });
+    const fileBase = `${p.id}-${this.session.record.participant}`;
+    this.root.replaceChildren(el(d, 'div', { className: 'card' }, [
+      el(d, 'h1', { text: 'Done' }),
+      el(d, 'p', { text: p.completion.message }),
+      status,
+      el(d, 'div', { className: 'controls' }, [
+        button(d, 'Download CSV', 'export-csv', () => download(d, `${fileBase}.csv`, toCsv(records), 'text/csv')),
+        button(d, 'Download JSON', 'export-json', () => download(d, `${fileBase}.json`, toJson(records), 'application/json')),
+      ]),
+    ]));
+    const upload = p.completion.upload;
+    if (upload !== undefined && this.session.record.uploadedAt === null) {
+      status.textContent = 'Uploading your answers…';
+      try {
+        await uploadResults(upload, { sessionKey: this.session.record.sessionKey, protocolId: p.id, protocolHash: this.session.record.protocolHash, records });
+        await this.session.markUploaded();
+      } catch (error) {
+        status.textContent = `Upload failed (${error instanceof Error ? error.message : String(error)}). Your answers are still stored here; reload this page to retry, or download them and send the file.`;
+        return;
+      }
+    }
+    if (upload !== undefined) status.textContent = 'Your answers are stored and uploaded.';
+    if (p.completion.redirectUrl !== undefined) {
+      const recruitment = this.session.record.recruitment;
+      const target = p.completion.redirectUrl.replace(/\{([A-Za-z0-9_]+)\}/g, (_, name: string) => encodeURIComponent(recruitment[name] ?? ''));
+      window.location.assign(target);
+    }
+  }
+}
+
+function wait(ms: number): Promise<void> {
+  return new Promise((resolve) => setTimeout(resolve, ms));
+}

@@ -1,0 +1,87 @@
+/** What a session stores: its state (one record) and one flat record per answered trial. */
+import type { PlanState, TrialBlock } from './trial-plan.ts';
+
+export type Phase = 'consent' | 'instructions' | 'training' | 'trials' | 'break' | 'debrief' | 'completion';
+
+export interface SessionRecord {
+  /** `<protocol id>/<participant id>`: the same link resumes the same session. */
+  sessionKey: string;
+  protocolId: string;
+  protocolHash: string;
+  participant: string;
+  recruitment: Record<string, string>;
+  createdAt: string;
+  updatedAt: string;
+  phase: Phase;
+  instructionPage: number;
+  plan: PlanState;
+  /** Trials answered so far, training included; the next record's sequence number. */
+  answered: number;
+  uploadedAt: string | null;
+  /** When the first test trial was answered (ms since epoch); the time cap counts from here. */
+  testStartedMs: number | null;
+}
+
+export type TrialResponse =
+  | { kind: '2afc'; choice: 'left' | 'right' }
+  | { kind: 'dscqs'; a: number; b: number }
+  | { kind: 'rating'; score: number };
+
+/** Per-trial presentation timing from requestAnimationFrame. */
+export interface FrameTiming {
+  refreshHz: number | null;
+  frames: number;
+  droppedFrames: number;
+  longestFrameMs: number | null;
+  presentationMs: number;
+}
+
+/** One flat row per trial: everything the analysis needs without joining tables. */
+export interface TrialRecord {
+  trialId: string;
+  sessionKey: string;
+  sequence: number;
+  participant: string;
+  protocolId: string;
+  protocolHash: string;
+  trial: string;
+  block: TrialBlock;
+  index: number;
+  procedure: string;
+  track: string | null;
+  caseId: string | null;
+  condition: string | null;
+  method: string | null;
+  run: string | null;
+  clip: string;
+  clipFile: string;
+  codec: string;
+  knob: string;
+  knobValue: number;
+  level: number;
+  params: string;
+  cr: number | null;
+  referenceSide: string | null;
+  response: string;
+  correct: boolean | null;
+  scoreA: number | null;
+  scoreB: number | null;
+  scoreReference: number | null;
+  scoreTest: number | null;
+  /** DSCQS difference score: reference − test. */
+  difference: number | null;
+  score: number | null;
+  rtMs: number;
+  /** Adaptive track state after this trial. */
+  levelAfter: number | null;
+  reversals: number | null;
+  thresholdAfter: number | null;
+  refreshHz: number | null;
+  frames: number;
+  droppedFrames: number;
+  longestFrameMs: number | null;
+  presentationMs: number;
+  presentedAt: string;
+  respondedAt: string;
+  recruitment: string;
+}

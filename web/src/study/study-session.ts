@@ -1,0 +1,258 @@
+/**
+ * The participant flow as a state machine: consent → instructions → training → trials (with
+ * breaks) → debrief → completion. Every transition is saved before it takes effect on screen;
+ * an answer is stored together with the next state in one transaction before the next trial
+ * is shown, so a reload resumes exactly where the participant was and nothing is recorded
+ * twice (trial ids are stable, see trial-plan.ts).
+ */
+import type { Protocol } from './protocol.ts';
+import type { FrameTiming, Phase, SessionRecord, TrialRecord, TrialResponse } from './study-records.ts';
+import type { StudyStore } from './study-store.ts';
+import {
+  advancePlan,
+  initialPlanState,
+  nextTestTrial,
+  nextTrainingTrial,
+  thresholdEstimates,
+  type PlanContext,
+  type PlanState,
+  type TrialSpec,
+} from './trial-plan.ts';
+
+export interface SessionStart {
+  protocol: Protocol;
+  protocolHash: string;
+  participant: string;
+  recruitment: Record<string, string>;
+  /** Wall clock in ms; injectable so tests can run past a time cap. */
+  now?: () => number;
+}
+
+export interface AnswerDetails {
+  response: TrialResponse;
+  rtMs: number;
+  timing: FrameTiming;
+  presentedAt: string;
+  /** Compression ratio the stimulus reached (from the codec's report), if known. */
+  cr: number | null;
+}
+
+export function sessionKeyOf(protocolId: string, participant: string): string {
+  return `${protocolId}/${participant}`;
+}
+
+export class StudySession {
+  private constructor(
+    private readonly store: StudyStore,
+    private readonly ctx: PlanContext,
+    private state: SessionRecord,
+    private readonly now: () => number,
+  ) {}
+
+  /** Resumes the session of this protocol and participant, or starts one. */
+  static async open(store: StudyStore, start: SessionStart): Promise<StudySession> {
+    const key = sessionKeyOf(start.protocol.id, start.participant);
+    const ctx = { protocol: start.protocol, participant: start.participant };
+    const now = start.now ?? Date.now;
+    const saved = await store.session(key);
+    if (saved !== undefined) return new StudySession(store, ctx, saved, now);
+    const createdAt = new Date(now()).toISOString();
+    const fresh: SessionRecord = {
+      sessionKey: key,
+      protocolId: start.protocol.id,
+      protocolHash: start.protocolHash,
+      participant: start.participant,
+      recruitment: start.recruitment,
+      createdAt,
+      updatedAt: createdAt,
+      phase: 'consent',
+      instructionPage: 0,
+      plan: initialPlanState(start.protocol),
+      answered: 0,
+      uploadedAt: null,
+      testStartedMs: null,
+    };
+    await store.saveSession(fresh);
+    return new StudySession(store, ctx, fresh, now);
+  }
+
+  get record(): Readonly<SessionRecord> {
+    return this.state;
+  }
+
+  get protocol(): Protocol {
+    return this.ctx.protocol;
+  }
+
+  get phase(): Phase {
+    return this.state.phase;
+  }
+
+  /** The trial on screen in the training and trials phases, else null. */
+  currentTrial(): TrialSpec | null {
+    return this.trialFor(this.state.phase, this.state.plan);
+  }
+
+  thresholds(): Record<string, number | null> {
+    return thresholdEstimates(this.ctx, this.state.plan);
+  }
+
+  /** The trials that may follow the current one (one per possible answer), to prepare early. */
+  upcomingTrials(): TrialSpec[] {
+    const trial = this.currentTrial();
+    if (trial === null) return [];
+    const out = new Map<string, TrialSpec>();
+    for (const correct of trial.kind === '2afc' ? [true, false] : [null]) {
+      const plan = advancePlan(this.ctx, this.state.plan, trial, correct);
+      const next = this.trialFor(this.phaseAfterTrial(trial, plan), plan);
+      if (next !== null) out.set(`${next.id}:${next.clip}:${next.knobValue}`, next);
+    }
+    return [...out.values()];
+  }
+
+  async acceptConsent(): Promise<void> {
+    if (this.state.phase === 'consent') await this.transition({ phase: 'instructions', instructionPage: 0 });
+  }
+
+  /** "Next"/"Start" on instruction, break and debrief pages. */
+  async continue(): Promise<void> {
+    const { phase, instructionPage } = this.state;
+    if (phase === 'instructions') {
+      if (instructionPage + 1 < this.ctx.protocol.instructions.length) await this.transition({ instructionPage: instructionPage + 1 });
+      else await this.transition({ phase: this.afterInstructions() });
+    } else if (phase === 'break') {
+      await this.transition({ phase: 'trials' });
+    } else if (phase === 'debrief') {
+      await this.transition({ phase: 'completion' });
+    }
+  }
+
+  /**
+   * Records the answer to `trial` and moves on. Answers to anything but the trial on screen
+   * (a double click, a late key press) are ignored, so a trial is never recorded twice.
+   */
+  async answer(trial: TrialSpec, details: AnswerDetails): Promise<TrialRecord | null> {
+    const current = this.currentTrial();
+    if (current === null || current.id !== trial.id) return null;
+    const correct = scoreCorrect(trial, details.response);
+    const plan = advancePlan(this.ctx, this.state.plan, trial, correct);
+    const record = this.recordOf(trial, details, correct, plan);
+    const testStartedMs = this.state.testStartedMs ?? (trial.block === 'training' ? null : this.now());
+    const next: SessionRecord = {
+      ...this.state,
+      plan,
+      answered: this.state.answered + 1,
+      phase: this.timeIsUp(testStartedMs) ? this.endPhase() : this.phaseAfterTrial(trial, plan),
+      updatedAt: record.respondedAt,
+      testStartedMs,
+    };
+    await this.store.saveTrial(record, next);
+    this.state = next;
+    return record;
+  }
+
+  async markUploaded(): Promise<void> {
+    await this.transition({ uploadedAt: new Date(this.now()).toISOString() });
+  }
+
+  trials(): Promise<TrialRecord[]> {
+    return this.store.trials(this.state.sessionKey);
+  }
+
+  /** Rating procedures may cap the session (thesis ch. 3: 40 minutes); the cap ends the trials. */
+  private timeIsUp(testStartedMs: number | null): boolean {
+    const params = this.ctx.protocol.procedure.params as { timeCapMinutes?: number };
+    const cap = params.timeCapMinutes ?? 0;
+    return cap > 0 && testStartedMs !== null && this.now() - testStartedMs >= cap * 60_000;
+  }
+
+  private endPhase(): Phase {
+    return this.ctx.protocol.debrief !== undefined ? 'debrief' : 'completion';
+  }
+
+  private afterInstructions(): Phase {
+    return nextTrainingTrial(this.ctx, this.state.plan) !== null ? 'training' : this.afterTraining(this.state.plan);
+  }
+
+  private afterTraining(plan: PlanState): Phase {
+    return nextTestTrial(this.ctx, plan) !== null ? 'trials' : this.endPhase();
+  }
+
+  private phaseAfterTrial(trial: TrialSpec, plan: PlanState): Phase {
+    if (trial.block === 'training') return nextTrainingTrial(this.ctx, plan) !== null ? 'training' : this.afterTraining(plan);
+    if (nextTestTrial(this.ctx, plan) === null) return this.endPhase();
+    const every = this.ctx.protocol.breaks?.everyTrials;
+    return every !== undefined && plan.testDone % every === 0 ? 'break' : 'trials';
+  }
+
+  private trialFor(phase: Phase, plan: PlanState): TrialSpec | null {
+    if (phase === 'training') return nextTrainingTrial(this.ctx, plan);
+    if (phase === 'trials') return nextTestTrial(this.ctx, plan);
+    return null;
+  }
+
+  private async transition(change: Partial<SessionRecord>): Promise<void> {
+    const next = { ...this.state, ...change, updatedAt: new Date(this.now()).toISOString() };
+    await this.store.saveSession(next);
+    this.state = next;
+  }
+
+  private recordOf(trial: TrialSpec, details: AnswerDetails, correct: boolean | null, plan: PlanState): TrialRecord {
+    const { response } = details;
+    const clip = this.ctx.protocol.stimuli.clips.find((c) => c.id === trial.clip);
+    const trackState = trial.track !== null ? plan.tracks[trial.track] : undefined;
+    const scores = dscqsScores(trial, response);
+    return {
+      trialId: `${this.state.sessionKey}/${trial.id}`,
+      sessionKey: this.state.sessionKey,
+      sequence: this.state.answered,
+      participant: this.state.participant,
+      protocolId: this.state.protocolId,
+      protocolHash: this.state.protocolHash,
+      trial: trial.id,
+      block: trial.block,
+      index: trial.index,
+      procedure: trial.procedure,
+      track: trial.track,
+      caseId: trial.caseId,
+      condition: trial.condition,
+      method: trial.method,
+      run: trial.run,
+      clip: trial.clip,
+      clipFile: clip?.file ?? '',
+      codec: trial.codec,
+      knob: trial.knob,
+      knobValue: trial.knobValue,
+      level: trial.level,
+      params: JSON.stringify(trial.params),
+      cr: details.cr,
+      referenceSide: trial.referenceSide,
+      response: response.kind === '2afc' ? response.choice : response.kind === 'dscqs' ? `A=${response.a};B=${response.b}` : String(response.score),
+      correct,
+      ...scores,
+      score: response.kind === 'rating' ? response.score : null,
+      rtMs: Math.round(details.rtMs),
+      levelAfter: trackState?.level ?? null,
+      reversals: trackState !== undefined && 'reversalLevels' in trackState ? trackState.reversalLevels.length : null,
+      thresholdAfter: trial.track !== null ? (thresholdEstimates(this.ctx, plan)[trial.track] ?? null) : null,
+      refreshHz: details.timing.refreshHz,
+      frames: details.timing.frames,
+      droppedFrames: details.timing.droppedFrames,
+      longestFrameMs: details.timing.longestFrameMs,
+      presentationMs: Math.round(details.timing.presentationMs),
+      presentedAt: details.presentedAt,
+      respondedAt: new Date(this.now()).toISOString(),
+      recruitment: JSON.stringify(this.state.recruitment),
+    };
+  }
+}
+
+function scoreCorrect(trial: TrialSpec, response: TrialResponse): boolean | null {
+  return response.kind === '2afc' ? response.choice === trial.referenceSide : null;
+}
+
+function dscqsScores(trial: TrialSpec, response: TrialResponse) {
+  if (response.kind !== 'dscqs') return { scoreA: null, scoreB: null, scoreReference: null, scoreTest: null, difference: null };
+  const [reference, test] = trial.referenceSide === 'A' ? [response.a, response.b] : [response.b, response.a];
+  return { scoreA: response.a, scoreB: response.b, scoreReference: reference, scoreTest: test, difference: reference - test };
+}

@@ -1,0 +1,200 @@
+/**
+ * Which trial comes next, as a pure function of the protocol, the participant and the saved
+ * session state. Nothing random is stored: the reference side, the track order and the case
+ * order are all drawn from seeded generators keyed by (protocol seed, participant, trial id),
+ * so a reloaded session recreates exactly the trial it was showing.
+ */
+import { adaptiveProcedure, type AdaptiveState } from './adaptive-procedure.ts';
+import type { CodecParamValues, Protocol, RatingCase } from './protocol.ts';
+import { ADAPTIVE_TYPES } from './protocol-schema.ts';
+import { rngFor, shuffled } from './random.ts';
+
+export type TrialKind = '2afc' | 'dscqs' | 'rating';
+export type TrialBlock = 'training' | 'test' | 'catch';
+
+export interface TrialSpec {
+  /** Stable within a session: `training-0`, `test-17`; the idempotency key of its record. */
+  id: string;
+  /** Position among the trials of its block (0-based). */
+  index: number;
+  block: TrialBlock;
+  kind: TrialKind;
+  procedure: string;
+  track: string | null;
+  caseId: string | null;
+  condition: string | null;
+  method: string | null;
+  run: string | null;
+  question: string;
+  clip: string;
+  level: number;
+  codec: string;
+  knob: string;
+  knobValue: number;
+  params: CodecParamValues;
+  /** 2AFC: where the original is. DSCQS: whether the original is A or B. */
+  referenceSide: 'left' | 'right' | 'A' | 'B' | null;
+  crowd: { knobValue: number; distanceM: number; offsetM: number }[];
+}
+
+export interface PlanState {
+  trainingDone: number;
+  testDone: number;
+  /** Adaptive procedures: one state per track. */
+  tracks: Record<string, AdaptiveState>;
+  /** Index of the track of the last adaptive trial (for alternation). */
+  lastTrack: number;
+}
+
+export interface PlanContext {
+  protocol: Protocol;
+  participant: string;
+}
+
+export function kindOf(protocol: Protocol): TrialKind {
+  if (protocol.procedure.type === 'dscqs') return 'dscqs';
+  if (protocol.procedure.type === 'rating') return 'rating';
+  return '2afc';
+}
+
+export function isAdaptive(protocol: Protocol): boolean {
+  return ADAPTIVE_TYPES.includes(protocol.procedure.type);
+}
+
+export function initialPlanState(protocol: Protocol): PlanState {
+  const tracks: Record<string, AdaptiveState> = {};
+  if (isAdaptive(protocol)) {
+    const procedure = adaptiveProcedure(protocol.procedure.type, protocol.procedure.params);
+    for (const track of protocol.procedure.tracks ?? []) tracks[track.id] = procedure.start();
+  }
+  return { trainingDone: 0, testDone: 0, tracks, lastTrack: -1 };
+}
+
+export function knobValueOf(protocol: Protocol, level: number): number {
+  const map = protocol.stimuli.knobFromLevel;
+  return map === undefined ? level : Math.round((map.offset + map.scale * level) * 1e9) / 1e9;
+}
+
+function referenceSide(ctx: PlanContext, kind: TrialKind, id: string): TrialSpec['referenceSide'] {
+  const heads = rngFor(ctx.protocol.seed, ctx.participant, 'reference', id)() < 0.5;
+  if (kind === '2afc') return heads ? 'left' : 'right';
+  if (kind === 'dscqs') return heads ? 'A' : 'B';
+  return null;
+}
+
+function makeTrial(
+  ctx: PlanContext,
+  fields: { block: TrialBlock; index: number; clip: string; level: number; track?: string; ratingCase?: RatingCase; run?: { id: string; question: string } },
+): TrialSpec {
+  const { protocol } = ctx;
+  const kind = kindOf(protocol);
+  const id = `${fields.block === 'training' ? 'training' : 'test'}-${fields.index}`;
+  const c = fields.ratingCase;
+  return {
+    id,
+    index: fields.index,
+    block: fields.block,
+    kind,
+    procedure: protocol.procedure.type,
+    track: fields.track ?? null,
+    caseId: c?.id ?? null,
+    condition: c ? (c.condition ?? c.id) : null,
+    method: c?.method ?? null,
+    run: fields.run?.id ?? null,
+    question: fields.run?.question ?? protocol.presentation.question,
+    clip: fields.clip,
+    level: fields.level,
+    codec: protocol.stimuli.codec,
+    knob: protocol.stimuli.knob,
+    knobValue: knobValueOf(protocol, fields.level),
+    params: { ...protocol.stimuli.params, ...c?.params },
+    referenceSide: referenceSide(ctx, kind, id),
+    crowd: (c?.crowd ?? []).map((m) => ({ knobValue: knobValueOf(protocol, m.level), distanceM: m.distanceM, offsetM: m.offsetM ?? 0 })),
+  };
+}
+
+/** Rating procedures: every case (plus the repeats), shuffled per participant, once per run. */
+export function caseSequence(ctx: PlanContext): { ratingCase: RatingCase; run?: { id: string; question: string } }[] {
+  const { procedure } = ctx.protocol;
+  const cases = procedure.cases ?? [];
+  const byId = new Map(cases.map((c) => [c.id, c]));
+  const one = [...cases, ...(procedure.repeat ?? []).map((id) => byId.get(id)!)];
+  const runs = procedure.runs ?? [undefined];
+  return runs.flatMap((run, r) => {
+    const order = procedure.order === 'fixed' ? one : shuffled(one, rngFor(ctx.protocol.seed, ctx.participant, 'cases', r));
+    return order.map((ratingCase) => ({ ratingCase, run }));
+  });
+}
+
+/** The adaptive track that runs next, or -1 when all are finished. */
+function nextTrackIndex(ctx: PlanContext, state: PlanState): number {
+  const tracks = ctx.protocol.procedure.tracks ?? [];
+  const open = tracks.map((t, i) => (state.tracks[t.id].finished ? -1 : i)).filter((i) => i >= 0);
+  if (open.length === 0) return -1;
+  if (ctx.protocol.procedure.interleave === 'random') {
+    return open[Math.floor(rngFor(ctx.protocol.seed, ctx.participant, 'track', state.testDone)() * open.length)];
+  }
+  return open.find((i) => i > state.lastTrack) ?? open[0];
+}
+
+/** A catch trial after every N adaptive trials: test trial numbers N+1, 2(N+1), … */
+function isCatchSlot(ctx: PlanContext, testIndex: number): boolean {
+  const every = ctx.protocol.catchTrials?.everyTrials;
+  return every !== undefined && (testIndex + 1) % (every + 1) === 0;
+}
+
+export function nextTrainingTrial(ctx: PlanContext, state: PlanState): TrialSpec | null {
+  const training = ctx.protocol.training?.trials ?? [];
+  const t = training[state.trainingDone];
+  if (t === undefined) return null;
+  const kind = kindOf(ctx.protocol);
+  // Rating training reuses the first case's condition fields only for labelling.
+  return makeTrial(ctx, {
+    block: 'training',
+    index: state.trainingDone,
+    clip: t.clip,
+    level: t.level,
+    ratingCase: kind === '2afc' ? undefined : { id: `training-${state.trainingDone}`, clip: t.clip, level: t.level, condition: t.label },
+  });
+}
+
+export function nextTestTrial(ctx: PlanContext, state: PlanState): TrialSpec | null {
+  const { protocol } = ctx;
+  const index = state.testDone;
+  if (isAdaptive(protocol)) {
+    const k = nextTrackIndex(ctx, state);
+    if (k < 0) return null;
+    const track = protocol.procedure.tracks![k];
+    if (isCatchSlot(ctx, index)) {
+      return makeTrial(ctx, { block: 'catch', index, clip: track.clip, level: protocol.catchTrials!.level });
+    }
+    return makeTrial(ctx, { block: 'test', index, clip: track.clip, level: state.tracks[track.id].level, track: track.id });
+  }
+  const item = caseSequence(ctx)[index];
+  if (item === undefined) return null;
+  return makeTrial(ctx, { block: 'test', index, clip: item.ratingCase.clip, level: item.ratingCase.level, ratingCase: item.ratingCase, run: item.run });
+}
+
+/** The plan state after a test or training trial; adaptive tracks step on test trials only. */
+export function advancePlan(ctx: PlanContext, state: PlanState, trial: TrialSpec, correct: boolean | null): PlanState {
+  if (trial.block === 'training') return { ...state, trainingDone: state.trainingDone + 1 };
+  const next: PlanState = { ...state, testDone: state.testDone + 1, tracks: { ...state.tracks } };
+  if (trial.block === 'test' && trial.track !== null && correct !== null) {
+    const procedure = adaptiveProcedure(ctx.protocol.procedure.type, ctx.protocol.procedure.params);
+    next.tracks[trial.track] = procedure.step(state.tracks[trial.track], correct);
+    next.lastTrack = (ctx.protocol.procedure.tracks ?? []).findIndex((t) => t.id === trial.track);
+  }
+  return next;
+}
+
+/** Current estimate per track (null before a staircase's first reversal). */
+export function thresholdEstimates(ctx: PlanContext, state: PlanState): Record<string, number | null> {
+  if (!isAdaptive(ctx.protocol)) return {};
+  const procedure = adaptiveProcedure(ctx.protocol.procedure.type, ctx.protocol.procedure.params);
+  return Object.fromEntries(Object.entries(state.tracks).map(([id, s]) => [id, procedure.threshold(s)]));
+}
+
+/** Total test trials if known in advance (rating procedures), for the progress bar. */
+export function plannedTestTrials(ctx: PlanContext): number | null {
+  return isAdaptive(ctx.protocol) ? null : caseSequence(ctx).length;
+}
