@@ -6,7 +6,6 @@ mod common;
 use mocap_codec::codec::{codec_by_name, stream, Resources};
 use mocap_codec::eval::{evaluate, EvalReport, Totals};
 use mocap_codec::model::Clip;
-use mocap_codec::Error;
 
 fn params(codec: &str, pairs: &[(&str, &str)]) -> mocap_codec::codec::params::Params {
     let given: Vec<(String, String)> =
@@ -127,27 +126,6 @@ fn damaged_streams_give_typed_errors() {
     for codec in ["wavelet", "lossless"] {
         let bytes = stream::encode_clip(&clip, codec, &params(codec, &[]), &Resources::default())
             .expect("encode");
-        for cut in (0..bytes.len()).step_by((bytes.len() / 97).max(1)) {
-            assert!(
-                stream::decode_stream("cut", &bytes[..cut], &Resources::default()).is_err(),
-                "{codec}: truncated at {cut} decoded"
-            );
-        }
-        for at in (0..bytes.len()).step_by((bytes.len() / 211).max(1)) {
-            let mut damaged = bytes.clone();
-            damaged[at] ^= 0x5A;
-            match stream::decode_stream("flipped", &damaged, &Resources::default()) {
-                Err(
-                    Error::Corrupt { .. }
-                    | Error::Truncated { .. }
-                    | Error::Malformed { .. }
-                    | Error::FutureVersion { .. }
-                    | Error::Limit { .. }
-                    | Error::InvalidParameter { .. },
-                ) => {}
-                Err(other) => panic!("{codec}: byte {at}: unexpected error kind {other:?}"),
-                Ok(_) => panic!("{codec}: flipped byte {at} went undetected"),
-            }
-        }
+        common::assert_damage_detected(codec, &bytes);
     }
 }

@@ -202,25 +202,9 @@ fn body_part_scores_lower_the_leg_error_at_equal_rate() {
 fn damaged_and_cut_streams_give_typed_errors() {
     let clip = common::load_shared_clip("asf-amc/02/02_02.amc");
     let bytes = encode(&clip, &[]);
+    common::assert_damage_detected("spiht", &bytes);
     for cut in (0..bytes.len()).step_by((bytes.len() / 97).max(1)) {
-        assert!(stream::decode_stream("cut", &bytes[..cut], &Resources::default()).is_err());
         let _ = truncate_stream(&bytes[..cut], RateTarget::Kbps(2.0));
-    }
-    for at in (0..bytes.len()).step_by((bytes.len() / 211).max(1)) {
-        let mut damaged = bytes.clone();
-        damaged[at] ^= 0x5A;
-        match stream::decode_stream("flipped", &damaged, &Resources::default()) {
-            Err(
-                Error::Corrupt { .. }
-                | Error::Truncated { .. }
-                | Error::Malformed { .. }
-                | Error::FutureVersion { .. }
-                | Error::Limit { .. }
-                | Error::InvalidParameter { .. },
-            ) => {}
-            Err(other) => panic!("byte {at}: unexpected error kind {other:?}"),
-            Ok(_) => panic!("flipped byte {at} went undetected"),
-        }
     }
     let wavelet = stream::encode_clip(
         &clip,

@@ -5,8 +5,10 @@
 //! so a green run always means the real clips were checked.
 #![allow(dead_code)] // each test crate uses a different subset
 
+use mocap_codec::codec::{stream, Resources};
 use mocap_codec::model::Clip;
 use mocap_codec::parse::{load_clip, LoadOptions};
+use mocap_codec::Error;
 use std::path::{Path, PathBuf};
 
 /// The shared clip directory; panics with instructions when it is missing.
@@ -76,4 +78,31 @@ pub fn all_shared_clips() -> Vec<String> {
     }
     clips.sort();
     clips
+}
+
+/// Every sampled truncation of a stream must fail to decode, and every sampled single-byte flip
+/// must be caught with a typed error (CRC or structure), never decode or panic.
+pub fn assert_damage_detected(label: &str, bytes: &[u8]) {
+    for cut in (0..bytes.len()).step_by((bytes.len() / 97).max(1)) {
+        assert!(
+            stream::decode_stream("cut", &bytes[..cut], &Resources::default()).is_err(),
+            "{label}: truncated at {cut} decoded"
+        );
+    }
+    for at in (0..bytes.len()).step_by((bytes.len() / 211).max(1)) {
+        let mut damaged = bytes.to_vec();
+        damaged[at] ^= 0x5A;
+        match stream::decode_stream("flipped", &damaged, &Resources::default()) {
+            Err(
+                Error::Corrupt { .. }
+                | Error::Truncated { .. }
+                | Error::Malformed { .. }
+                | Error::FutureVersion { .. }
+                | Error::Limit { .. }
+                | Error::InvalidParameter { .. },
+            ) => {}
+            Err(other) => panic!("{label}: byte {at}: unexpected error kind {other:?}"),
+            Ok(_) => panic!("{label}: flipped byte {at} went undetected"),
+        }
+    }
 }
