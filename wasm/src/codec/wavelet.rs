@@ -69,7 +69,7 @@ impl Codec for WaveletCodec {
     fn info(&self) -> CodecInfo {
         CodecInfo {
             name: "wavelet",
-            description: "Thesis ch. 3: D4 wavelet per channel, coefficient budget by bone length × variation, linear quantisation, RLE + adaptive arithmetic coding.",
+            description: "Thesis ch. 3: D4 wavelet per channel, coefficient budget by limb length × variation, linear quantisation, RLE + adaptive arithmetic coding.",
             knob: "alpha",
             params: vec![
                 ParamSpec {
