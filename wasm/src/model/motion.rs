@@ -77,20 +77,12 @@ pub struct Clip {
 impl Clip {
     /// A clip whose motion has exactly the skeleton's channel count and only finite samples.
     pub fn new(name: impl Into<String>, skeleton: Skeleton, motion: Motion) -> Result<Clip> {
-        let name = name.into();
-        if motion.channels != skeleton.channel_count() {
-            return Err(Error::malformed_bytes(
-                &name,
-                format!(
-                    "motion has {} channels but the skeleton defines {}",
-                    motion.channels,
-                    skeleton.channel_count()
-                ),
-            ));
-        }
+        let clip = Clip { name: name.into(), skeleton, motion };
+        clip.check_channels()?;
+        let (name, motion) = (&clip.name, &clip.motion);
         if let Some(i) = motion.data.iter().position(|v| !v.is_finite()) {
             return Err(Error::malformed_bytes(
-                &name,
+                name,
                 format!(
                     "sample {} of frame {} is not a finite number",
                     i % motion.channels.max(1),
@@ -98,6 +90,22 @@ impl Clip {
                 ),
             ));
         }
-        Ok(Clip { name, skeleton, motion })
+        Ok(clip)
+    }
+
+    /// Fails unless the motion has exactly the skeleton's channel count. The fields are public,
+    /// so writers re-check clips that were put together without [`Clip::new`].
+    pub fn check_channels(&self) -> Result<()> {
+        if self.motion.channels == self.skeleton.channel_count() {
+            return Ok(());
+        }
+        Err(Error::malformed_bytes(
+            &self.name,
+            format!(
+                "motion has {} channels but the skeleton defines {}",
+                self.motion.channels,
+                self.skeleton.channel_count()
+            ),
+        ))
     }
 }

@@ -181,16 +181,7 @@ pub fn write_amc(clip: &Clip) -> Result<String> {
         });
     }
     let motion = &clip.motion;
-    if motion.channels != skeleton.channel_count() {
-        return Err(Error::parameter(
-            "clip",
-            format!(
-                "motion has {} channels, skeleton {}",
-                motion.channels,
-                skeleton.channel_count()
-            ),
-        ));
-    }
+    clip.check_channels()?;
     if let Some(joint) =
         skeleton.joints.iter().find(|j| j.name.is_empty() || j.name.contains(char::is_whitespace))
     {

@@ -25,16 +25,7 @@ const IDENTITY_AXIS: f64 = 1e-12;
 pub fn write_bvh(clip: &Clip) -> Result<String> {
     let skeleton = &clip.skeleton;
     let motion = &clip.motion;
-    if motion.channels != skeleton.channel_count() {
-        return Err(Error::parameter(
-            "clip",
-            format!(
-                "motion has {} channels, skeleton {}",
-                motion.channels,
-                skeleton.channel_count()
-            ),
-        ));
-    }
+    clip.check_channels()?;
     if skeleton.joints.is_empty() {
         return Err(Error::parameter("clip", "a BVH file needs at least one joint"));
     }
