@@ -59,6 +59,17 @@ struct CodecOptions {
     db: Option<PathBuf>,
 }
 
+/// Clips measured with one codec (`eval`, `sweep`).
+#[derive(Args, Clone)]
+struct ClipsAndCodec {
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    #[command(flatten)]
+    input_options: InputOptions,
+    #[command(flatten)]
+    codec: CodecOptions,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Print joints, channels, frames, frame rate and units of a clip.
@@ -91,12 +102,8 @@ enum Command {
     },
     /// Encode, decode and measure each clip.
     Eval {
-        #[arg(required = true)]
-        inputs: Vec<PathBuf>,
         #[command(flatten)]
-        input_options: InputOptions,
-        #[command(flatten)]
-        codec: CodecOptions,
+        run: ClipsAndCodec,
         /// One JSON object per clip per line.
         #[arg(long)]
         json: bool,
@@ -112,12 +119,8 @@ enum Command {
     Blend(blend::BlendArgs),
     /// Rate–distortion curve: evaluate over a range of one parameter.
     Sweep {
-        #[arg(required = true)]
-        inputs: Vec<PathBuf>,
         #[command(flatten)]
-        input_options: InputOptions,
-        #[command(flatten)]
-        codec: CodecOptions,
+        run: ClipsAndCodec,
         /// `NAME=FROM:TO:STEP`, e.g. `alpha=0.01:0.2:0.01`.
         #[arg(long)]
         param: String,
@@ -151,7 +154,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Decode { input, output, db } => decode(&input, &output, db.as_deref()),
         Command::Db { command } => db::run(&command),
         Command::Blend(args) => blend::run(&args),
-        Command::Eval { inputs, input_options, codec, json } => {
+        Command::Eval { run: ClipsAndCodec { inputs, input_options, codec }, json } => {
             let params = codec_by_name(&codec.codec)?.params(&key_values(&codec.set)?)?;
             let resources = codec.resources()?;
             let mut reports = Vec::new();
@@ -172,7 +175,7 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Truncate(args) => truncate::run(&args),
-        Command::Sweep { inputs, input_options, codec, param, csv } => {
+        Command::Sweep { run: ClipsAndCodec { inputs, input_options, codec }, param, csv } => {
             let clips =
                 inputs.iter().map(|i| load(i, &input_options)).collect::<Result<Vec<_>>>()?;
             let range = sweep::ParamRange::parse(&param)?;
