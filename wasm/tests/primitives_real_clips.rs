@@ -10,7 +10,7 @@ use mocap_codec::bitstream::container::{read_index, read_segment};
 use mocap_codec::blend::{blend, BlendOptions};
 use mocap_codec::codec::primitives::quaternion_motion::RotatingJoint;
 use mocap_codec::codec::primitives::slerp::distance;
-use mocap_codec::codec::primitives::{lower_body, BuildSettings, Database};
+use mocap_codec::codec::primitives::{joint_thresholds, lower_body, BuildSettings, Database};
 use mocap_codec::codec::skeleton_block::read_skeleton;
 use mocap_codec::codec::{codec_by_name, stream, Resources};
 use mocap_codec::eval::{evaluate, EvalReport, Totals};
@@ -121,50 +121,66 @@ fn damaged_segments_decode_or_fail_with_typed_errors() {
     let index = read_index(&bytes).unwrap();
     let skeleton = read_skeleton(&index.skeleton).unwrap();
     let codec = codec_by_name("primitives").unwrap();
+    let payloads: Vec<&[u8]> =
+        index.segments.iter().map(|e| read_segment(&bytes, e).unwrap()).collect();
+    // A decoder that has decoded the segments before `i` (segments decode in order).
+    let decoder_before = |i: usize| {
+        let mut decoder = codec.decoder(&skeleton, &index.header, &resources()).unwrap();
+        for (entry, payload) in index.segments.iter().zip(&payloads).take(i) {
+            let (first, count) = (entry.first_frame as usize, entry.frame_count as usize);
+            decoder.decode_segment(first, count, payload).unwrap();
+        }
+        decoder
+    };
     let mut failures = 0;
-    for entry in index.segments.iter().take(3) {
-        let payload = read_segment(&bytes, entry).unwrap();
-        for at in 0..payload.len() {
+    for (i, entry) in index.segments.iter().enumerate().take(3) {
+        let (first, count) = (entry.first_frame as usize, entry.frame_count as usize);
+        let intact = decoder_before(i).decode_segment(first, count, payloads[i]).unwrap();
+        for at in 0..payloads[i].len() {
             for mask in [0x01u8, 0x80, 0xff] {
-                let mut damaged = payload.to_vec();
+                let mut damaged = payloads[i].to_vec();
                 damaged[at] ^= mask;
-                let mut decoder = codec.decoder(&skeleton, &index.header, &resources()).unwrap();
-                let result = decoder.decode_segment(
-                    entry.first_frame as usize,
-                    entry.frame_count as usize,
-                    &damaged,
-                );
-                if let Ok(samples) = result {
-                    assert!(samples.iter().all(|v| v.is_finite()));
-                } else {
-                    failures += 1;
+                let mut decoder = decoder_before(i);
+                match decoder.decode_segment(first, count, &damaged) {
+                    Ok(samples) => assert!(samples.iter().all(|v| v.is_finite())),
+                    Err(_) => {
+                        failures += 1;
+                        // A refused segment leaves the decoder as it was.
+                        let again = decoder.decode_segment(first, count, payloads[i]).unwrap();
+                        assert_eq!(again, intact);
+                    }
                 }
             }
             // Truncated payloads: decoded or refused, never a panic.
-            let mut decoder = codec.decoder(&skeleton, &index.header, &resources()).unwrap();
-            let _ = decoder.decode_segment(0, entry.frame_count as usize, &payload[..at]);
+            let _ = decoder_before(i).decode_segment(first, count, &payloads[i][..at]);
         }
     }
     assert!(failures > 0, "some damage must be detected");
-    let mut decoder = codec.decoder(&skeleton, &index.header, &resources()).unwrap();
+    let mut decoder = decoder_before(0);
     assert!(matches!(decoder.decode_segment(0, 10_000, &[]), Err(Error::Corrupt { .. })));
+    let second = &index.segments[1];
+    let out_of_order = decoder.decode_segment(
+        second.first_frame as usize,
+        second.frame_count as usize,
+        payloads[1],
+    );
+    assert!(matches!(out_of_order, Err(Error::Unsupported { .. })), "{out_of_order:?}");
 }
 
-/// Largest per-joint rotation error of every segment against its threshold.
-fn worst_threshold_ratio(clip: &Clip, et: f64) -> f64 {
-    let et_text = et.to_string();
-    let bytes = stream::encode_clip(clip, "primitives", &params(&[("et", &et_text)]), &resources())
-        .unwrap();
+/// Largest per-joint rotation error of every segment against its threshold, coded at `et`
+/// and `limb_scaling`; `thresholds` are the joints' thresholds in [`RotatingJoint::all`] order.
+fn worst_threshold_ratio(clip: &Clip, et: f64, limb_scaling: f64, thresholds: &[f64]) -> f64 {
+    let (et_text, scaling_text) = (et.to_string(), limb_scaling.to_string());
+    let settings = params(&[("et", &et_text), ("limb_scaling", &scaling_text)]);
+    let bytes = stream::encode_clip(clip, "primitives", &settings, &resources()).unwrap();
     let decoded = stream::decode_stream("decoded", &bytes, &resources()).unwrap();
     let index = read_index(&bytes).unwrap();
     let joints = RotatingJoint::all(&clip.skeleton).unwrap();
-    let lower = lower_body(&clip.skeleton);
     let to_radians = clip.skeleton.angle_unit.to_radians();
     let mut worst = 0.0f64;
     for entry in &index.segments {
         let frames = entry.first_frame as usize..(entry.first_frame + entry.frame_count) as usize;
-        for joint in &joints {
-            let threshold = if lower[joint.joint] { et } else { 2.0 * et };
+        for (joint, threshold) in joints.iter().zip(thresholds) {
             let error = frames
                 .clone()
                 .map(|f| {
@@ -182,14 +198,36 @@ fn worst_threshold_ratio(clip: &Clip, et: f64) -> f64 {
 
 #[test]
 fn every_segment_is_within_its_joint_threshold_at_et_0_012() {
+    let et = 0.012;
     for path in
         ["asf-amc/02/02_01.amc", "asf-amc/09/09_06.amc", "asf-amc/61/61_06.amc", "bvh/131_01.bvh"]
     {
         let clip = common::load_shared_clip(path);
-        let ratio = worst_threshold_ratio(&clip, 0.012);
+        // The thesis's thresholds, stated here independently of the codec.
+        let lower = lower_body(&clip.skeleton);
+        let joints = RotatingJoint::all(&clip.skeleton).unwrap();
+        let thesis: Vec<f64> =
+            joints.iter().map(|j| if lower[j.joint] { et } else { 2.0 * et }).collect();
+        assert_eq!(joint_thresholds(&clip.skeleton, &joints, et, 2.0, 1.0), thesis);
+        let ratio = worst_threshold_ratio(&clip, et, 1.0, &thesis);
         eprintln!("{path}: worst segment error / threshold = {ratio:.4}");
         assert!(ratio <= 1.0 + 1e-9, "{path}: a segment exceeds its threshold ({ratio})");
     }
+}
+
+#[test]
+fn limb_scaling_raises_short_limbs_thresholds_and_still_meets_them() {
+    let clip = common::load_shared_clip("asf-amc/02/02_01.amc");
+    let joints = RotatingJoint::all(&clip.skeleton).unwrap();
+    let scaled = joint_thresholds(&clip.skeleton, &joints, 0.012, 2.0, 4.0);
+    let thesis = joint_thresholds(&clip.skeleton, &joints, 0.012, 2.0, 1.0);
+    let of = |name: &str| joints.iter().position(|j| j.name == name).unwrap();
+    assert_eq!(scaled[of("root")], thesis[of("root")]);
+    assert!(scaled[of("lfemur")] < 1.3 * thesis[of("lfemur")]);
+    assert!(scaled[of("ltoes")] > 2.0 * thesis[of("ltoes")]);
+    assert!(scaled.iter().zip(&thesis).all(|(s, t)| *s >= *t && *s <= 4.0 * t + 1e-12));
+    let ratio = worst_threshold_ratio(&clip, 0.012, 4.0, &scaled);
+    assert!(ratio <= 1.0 + 1e-9, "a segment exceeds its scaled threshold ({ratio})");
 }
 
 #[test]
@@ -215,17 +253,20 @@ fn compression_ratio_rises_with_et() {
     }
 }
 
-#[test]
-fn untrained_clips_at_et_0_01() {
+/// Table 5.1: every untrained AMC clip at Et = 0.01 with `limb_scaling`; returns the totals.
+fn table_5_1(limb_scaling: &str) -> Totals {
     let db_bytes = database().file_bytes as u64;
-    eprintln!("Table 5.1 (thesis: 38–62:1, mean 48:1 at Et = 0.01)");
+    eprintln!(
+        "Table 5.1 at limb_scaling = {limb_scaling} (thesis: 38–62:1, mean 48:1 at Et = 0.01)"
+    );
     eprintln!(
         "{:<28} {:>6} {:>8} {:>9} {:>8} {:>8}",
         "clip", "frames", "CR", "CR+db", "mean cm", "max cm"
     );
     let mut reports = Vec::new();
     for path in untrained_amc() {
-        let r = eval(&common::load_shared_clip(&path), &[("et", "0.01")]);
+        let settings = [("et", "0.01"), ("limb_scaling", limb_scaling)];
+        let r = eval(&common::load_shared_clip(&path), &settings);
         let with_db = r.raw_bytes as f64 / (r.payload_bytes + db_bytes) as f64;
         eprintln!(
             "{path:<28} {:>6} {:>6.1}:1 {:>7.1}:1 {:>8.3} {:>8.3}",
@@ -239,9 +280,19 @@ fn untrained_clips_at_et_0_01() {
         "{:<28} {:>6} {:>6.1}:1 {:>7.1}:1 {:>8.3} {:>8.3}   (database {} bytes, counted once)",
         "TOTAL", t.frames, t.cr, with_db, t.pos_err_mean_cm, t.pos_err_max_cm, db_bytes
     );
-    assert!(t.pos_err_mean_cm <= 1.0, "mean error {} cm", t.pos_err_mean_cm);
-    // Measured 2026-12-13: 14.3:1. The target (35:1) is not reached; see the report.
-    assert!(t.cr > 12.0, "total CR {}", t.cr);
+    t
+}
+
+#[test]
+fn untrained_clips_at_et_0_01() {
+    // Measured 2026-12-13: 21.5:1 at 0.56 cm with the thesis's thresholds, 33.1:1 at 0.69 cm
+    // with limb_scaling = 4. The target (35:1) is not reached; see the closing note.
+    let thesis = table_5_1("1");
+    assert!(thesis.pos_err_mean_cm <= 1.0, "mean error {} cm", thesis.pos_err_mean_cm);
+    assert!(thesis.cr > 19.0, "total CR {}", thesis.cr);
+    let scaled = table_5_1("4");
+    assert!(scaled.pos_err_mean_cm <= 1.0, "mean error {} cm", scaled.pos_err_mean_cm);
+    assert!(scaled.cr > 1.35 * thesis.cr, "limb scaling: {} vs {}", scaled.cr, thesis.cr);
 }
 
 #[test]
@@ -353,7 +404,9 @@ fn blends_are_continuous_at_the_seam() {
             .max(largest_step(&b, 0..b.motion.frame_count()));
         let seam =
             largest_step(&blended, t.from_frame.saturating_sub(2)..t.from_frame + t.frames + 2);
-        eprintln!("{a_path} → {b_path}: transition {t:?}, seam step {seam:.2} cm, source max {source:.2} cm");
+        eprintln!(
+            "{a_path} → {b_path}: transition {t:?}, seam step {seam:.2} cm, source max {source:.2} cm"
+        );
         assert!(seam <= 1.5 * source, "seam step {seam} cm vs source {source} cm");
         // Unblended parts are copied exactly.
         assert_eq!(blended.motion.frame(0), a.motion.frame(0));

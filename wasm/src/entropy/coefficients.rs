@@ -30,19 +30,7 @@ const MODELLED_SUFFIX_BITS: usize = 2;
 /// Encodes any `i32` sequence (extremes included); decode with the same `count`.
 pub fn encode_coefficients(values: &[i32]) -> Vec<u8> {
     let mut encoder = BinaryEncoder::new();
-    let mut model = Model::new();
-    let mut remaining = values.len() as u64;
-    for run in zero_runs(values) {
-        model.runs[model.class].encode(&mut encoder, run.zeros);
-        remaining -= run.zeros;
-        if remaining == 0 {
-            break;
-        }
-        encoder.encode_raw_bits(u32::from(run.value < 0), 1);
-        model.magnitudes[model.class].encode(&mut encoder, u64::from(run.value.unsigned_abs()) - 1);
-        model.class = class_of(run.value.unsigned_abs());
-        remaining -= 1;
-    }
+    CoefficientModel::new().encode(&mut encoder, values);
     encoder.finish()
 }
 
@@ -51,45 +39,99 @@ pub fn encode_coefficients(values: &[i32]) -> Vec<u8> {
 /// [`Error::Truncated`]. A damaged stream can still decode to wrong values of the right
 /// count — the container's CRC is what detects that.
 pub fn decode_coefficients(bytes: &[u8], count: usize) -> Result<Vec<i32>> {
-    Error::check_limit("coefficient count", count as u64, MAX_COEFFICIENTS as u64)?;
     let mut decoder = BinaryDecoder::new(bytes);
-    let mut model = Model::new();
-    let mut runs = Vec::new();
-    let mut remaining = count as u64;
-    while remaining > 0 {
-        let zeros = model.runs[model.class].decode(&mut decoder)?;
-        if zeros > remaining {
-            return Err(Error::Corrupt {
-                what: format!(
-                    "coefficients: zero run of {zeros} exceeds the {remaining} values left"
-                ),
-            });
-        }
-        remaining -= zeros;
-        if remaining == 0 {
-            runs.push(Run { zeros, value: 0 });
-            break;
-        }
-        let negative = decoder.decode_raw_bits(1) == 1;
-        let magnitude = model.magnitudes[model.class].decode(&mut decoder)? + 1;
-        let value = signed(magnitude, negative).ok_or_else(|| Error::Corrupt {
-            what: format!("coefficients: magnitude {magnitude} does not fit i32"),
-        })?;
-        runs.push(Run { zeros, value });
-        model.class = class_of(magnitude as u32);
-        remaining -= 1;
-    }
+    let values = CoefficientModel::new().decode(&mut decoder, count)?;
+    check_complete(&decoder, bytes.len(), "coefficients")?;
+    Ok(values)
+}
+
+/// [`Error::Truncated`] when `decoder` had to invent more bytes than the encoder's flush
+/// drops: the `input_len`-byte input ended before what was decoded from it.
+pub fn check_complete(decoder: &BinaryDecoder, input_len: usize, what: &str) -> Result<()> {
     if decoder.overrun() > FLUSH_BYTES {
         return Err(Error::Truncated {
-            what: "coefficients".into(),
-            needed: (bytes.len() + decoder.overrun() - FLUSH_BYTES) as u64,
-            available: bytes.len() as u64,
+            what: what.into(),
+            needed: (input_len + decoder.overrun() - FLUSH_BYTES) as u64,
+            available: input_len as u64,
         });
     }
-    expand(&runs, count)
+    Ok(())
+}
+
+/// The adaptive state of one kind of coefficient sequence. [`encode_coefficients`] starts a
+/// fresh one per call; a codec whose segments decode in order can instead keep one per kind
+/// of value across segments (and share one range coder among several), so short segments
+/// do not each pay for learning the statistics again.
+#[derive(Clone)]
+pub struct CoefficientModel {
+    model: Model,
+}
+
+impl Default for CoefficientModel {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl CoefficientModel {
+    pub fn new() -> Self {
+        Self { model: Model::new() }
+    }
+
+    /// Appends `values` to `encoder`'s output.
+    pub fn encode(&mut self, encoder: &mut BinaryEncoder, values: &[i32]) {
+        let model = &mut self.model;
+        let mut remaining = values.len() as u64;
+        for run in zero_runs(values) {
+            model.runs[model.class].encode(encoder, run.zeros);
+            remaining -= run.zeros;
+            if remaining == 0 {
+                break;
+            }
+            encoder.encode_raw_bits(u32::from(run.value < 0), 1);
+            model.magnitudes[model.class].encode(encoder, u64::from(run.value.unsigned_abs()) - 1);
+            model.class = class_of(run.value.unsigned_abs());
+            remaining -= 1;
+        }
+    }
+
+    /// Reads `count` values [`Self::encode`] wrote with the same model state. Runs past
+    /// `count` or values beyond `i32` are [`Error::Corrupt`]; the caller checks truncation
+    /// with [`check_complete`] once it has read everything.
+    pub fn decode(&mut self, decoder: &mut BinaryDecoder, count: usize) -> Result<Vec<i32>> {
+        Error::check_limit("coefficient count", count as u64, MAX_COEFFICIENTS as u64)?;
+        let model = &mut self.model;
+        let mut runs = Vec::new();
+        let mut remaining = count as u64;
+        while remaining > 0 {
+            let zeros = model.runs[model.class].decode(decoder)?;
+            if zeros > remaining {
+                return Err(Error::Corrupt {
+                    what: format!(
+                        "coefficients: zero run of {zeros} exceeds the {remaining} values left"
+                    ),
+                });
+            }
+            remaining -= zeros;
+            if remaining == 0 {
+                runs.push(Run { zeros, value: 0 });
+                break;
+            }
+            let negative = decoder.decode_raw_bits(1) == 1;
+            let magnitude = model.magnitudes[model.class].decode(decoder)? + 1;
+            let value = signed(magnitude, negative).ok_or_else(|| Error::Corrupt {
+                what: format!("coefficients: magnitude {magnitude} does not fit i32"),
+            })?;
+            runs.push(Run { zeros, value });
+            model.class = class_of(magnitude as u32);
+            remaining -= 1;
+        }
+        expand(&runs, count)
+    }
 }
 
 /// All adaptive state; encoder and decoder evolve identical copies.
+#[derive(Clone)]
 struct Model {
     runs: [ExpGolomb; CLASSES],
     magnitudes: [ExpGolomb; CLASSES],

@@ -4,7 +4,9 @@
 //! - [`rle`]: zero runs ↔ (run, value) tokens.
 //! - [`binary`]: the adaptive binary range coder (LZMA-style) with caller-chosen contexts.
 //! - [`coefficients`]: [`encode_coefficients`] / [`decode_coefficients`], the coder every
-//!   transform codec uses for its quantised coefficients.
+//!   transform codec uses for its quantised coefficients ([`CoefficientModel`] keeps its
+//!   statistics across calls).
+//! - [`symbols`]: side-information symbols and indices with adaptive contexts.
 //!
 //! # Why our own binary coder and not `constriction`
 //! Measured (2026-12-13, `cargo test --release --lib entropy::measure -- --ignored
@@ -33,8 +35,11 @@
 pub mod binary;
 pub mod coefficients;
 pub mod rle;
+pub mod symbols;
 
-pub use coefficients::{decode_coefficients, encode_coefficients, MAX_COEFFICIENTS};
+pub use coefficients::{
+    check_complete, decode_coefficients, encode_coefficients, CoefficientModel, MAX_COEFFICIENTS,
+};
 
 #[cfg(test)]
 mod measure;

@@ -3,15 +3,17 @@
 //!
 //! Per segment (cut at angular-acceleration zero-crossings, ≤ L_s = `max_segment` frames;
 //! [`segmentation`]) and rotating joint ([`quaternion_motion`]):
-//! 1. the base is the joint's closest database primitive (the segment normalised to 16
-//!    frames, [`resample`], compared by the largest per-frame distance; [`kmeans`]) stretched
-//!    back to the segment's length — or, when that codes cheaper or the database does not
-//!    know the joint, a constant rotation sent with the segment (x, y, z at 1/2048);
+//! 1. a base ([`base`]): the joint's closest database primitive (the segment normalised to
+//!    16 frames, [`resample`], compared by the largest per-frame distance; [`kmeans`])
+//!    stretched back to the segment's length, as the thesis does — or whichever of our
+//!    other kinds (built from how the joint ended the previous segment, or a sent constant)
+//!    makes the residual cheapest;
 //! 2. if the base is farther than the joint's threshold from the segment, the difference
 //!    q_p⁻¹·q is wavelet coded just finely enough to come within it ([`residual`]).
 //!
 //! Thresholds: lower body (the root and the leg chains) E_l = `et`, upper body
-//! E_u = `upper_ratio` · `et`. Every threshold is checked on the decoded output (after
+//! E_u = `upper_ratio` · `et` — the thesis's two. `limb_scaling` > 1 (ours, off by default)
+//! raises the threshold of joints that move short limbs, see [`joint_thresholds`]. Every threshold is checked on the decoded output (after
 //! projection onto the joint's DOFs and f32 rounding), so each joint's largest rotation error
 //! in every segment is within it — unless `smooth=1`, which bends the start of each segment
 //! afterwards ([`smoothing`]). Translation channels: [`root`].
@@ -20,17 +22,17 @@
 //! Joints are matched to the database by name. A joint without primitives (27 of the 31 of a
 //! cgspeed BVH skeleton, whose names differ from CMU's ASF names) is coded against the
 //! per-segment constant base alone — residual-only coding; it still meets its threshold
-//! (measured in `tests/primitives_real_clips.rs`: 131_01 21.9:1, 94_01 20.9:1 at Et = 0.01).
+//! (measured in `tests/primitives_real_clips.rs`: 131_01 36.1:1, 94_01 35.5:1 at Et = 0.01).
 //! The codec fails only when no database is given at all, or a different one than the
 //! stream was encoded with (the stream stores the database's crc32).
 //!
-//! # Segment payload
-//! `varint side_bytes · side symbols · coefficient symbols`, both entropy coded
-//! ([`encode_coefficients`]). Side symbols: per rotating joint (base: 0 = constant,
-//! k + 1 = primitive k; residual: 0 = none, shift + 1), then per translation block and
-//! channel the step exponent. Coefficients: per joint the constant base (3) and/or the
-//! residual (3 × n), then every translation block's coefficients.
+//! # Segment payload and decoding order
+//! One range-coder payload per segment, laid out as [`stream_models`] describes, with the
+//! adaptive models carried from segment to segment. A segment therefore decodes only after
+//! the one before it (the decoder refuses anything else with [`Error::Unsupported`]);
+//! random access means decoding from the stream's start, which takes ≈ 10 µs per frame.
 
+pub mod base;
 pub mod database;
 pub mod kmeans;
 pub mod quaternion_motion;
@@ -40,6 +42,7 @@ pub mod root;
 pub mod segmentation;
 pub mod slerp;
 pub mod smoothing;
+pub mod stream_models;
 
 pub use database::{BuildSettings, Database};
 
@@ -47,25 +50,26 @@ use super::params::{ParamKind, ParamSpec, Params};
 use super::{Codec, CodecInfo, Encoded, Resources, SegmentDecoder};
 use crate::bitstream::bytes::{ByteReader, ByteWriter};
 use crate::bitstream::container::{Segment, StreamHeader};
-use crate::entropy::{decode_coefficients, encode_coefficients};
+use crate::entropy::binary::{BinaryDecoder, BinaryEncoder};
+use crate::entropy::check_complete;
 use crate::error::{Error, Result};
 use crate::model::{ChannelKind, Clip, Quat, Skeleton};
+use base::{Base, Tail};
 use kmeans::{nearest, Primitive};
 use quaternion_motion::{quaternion_signals, RotatingJoint};
 use resample::{resample, NORMALISED_FRAMES};
 use residual::Residual;
 use segmentation::Segmentation;
-use slerp::positive;
 use std::sync::Arc;
+use stream_models::{deinterleave, interleave, StreamModels};
 
-/// Version of this codec's parameter blob and segment layout.
-const LAYOUT_VERSION: u8 = 1;
+/// Version of this codec's parameter blob and segment layout (1: segments coded
+/// independently, without the previous-segment bases; no longer decoded).
+const LAYOUT_VERSION: u8 = 2;
 /// Segments are never cut closer than this to their start (thesis: 15 frames).
 pub const MIN_SEGMENT_FRAMES: usize = 15;
 /// Largest `max_segment` accepted (and the decoder's guard on segment length).
 const MAX_SEGMENT_FRAMES: usize = 256;
-/// Constant bases are sent as x, y, z in steps of 1/CONSTANT_SCALE.
-const CONSTANT_SCALE: f64 = 2048.0;
 
 pub struct PrimitivesCodec;
 
@@ -75,6 +79,7 @@ struct Settings {
     et: f64,
     max_segment: usize,
     upper_ratio: f64,
+    limb_scaling: f64,
     smooth: bool,
 }
 
@@ -84,6 +89,7 @@ impl Settings {
             et: params.number("et")?,
             max_segment: params.number("max_segment")? as usize,
             upper_ratio: params.number("upper_ratio")?,
+            limb_scaling: params.number("limb_scaling")?,
             smooth: params.number("smooth")? != 0.0,
         })
     }
@@ -123,6 +129,11 @@ impl Codec for PrimitivesCodec {
                     description: "Upper-body threshold E_u as a multiple of Et (thesis: 2).",
                 },
                 ParamSpec {
+                    name: "limb_scaling",
+                    kind: number(1.0, 1.0, 20.0, 0.5, false),
+                    description: "Ours, not the thesis's: up to this factor larger thresholds for joints moving short limbs (hands, toes, head), so every joint's error moves its limb's end about as far as E_l or E_u moves the longest limb of its body part. 1 = the thesis's two thresholds.",
+                },
+                ParamSpec {
                     name: "smooth",
                     kind: number(0.0, 0.0, 1.0, 1.0, true),
                     description: "1 = SLERP-smooth segment joins on decoding (thesis §5.3.4); voids the per-segment bound near joins.",
@@ -140,43 +151,46 @@ impl Codec for PrimitivesCodec {
         let ranges = settings.segmentation().segments(&signals, &weights, clip.motion.frame_rate);
         let motion = &clip.motion;
         let mut segments = Vec::with_capacity(ranges.len());
+        let mut models = layout.models();
+        let mut tails: Vec<Option<Tail>> = vec![None; signals.len()];
         for range in ranges {
-            let mut side = Vec::new();
-            let mut coefficients = Vec::new();
+            let n = range.len();
+            let mut encoder = BinaryEncoder::new();
+            let mut residuals = Vec::new();
             for (j, signal) in signals.iter().enumerate() {
-                let choice = layout.encode_joint(j, &signal[range.clone()]);
-                side.push(choice.base_symbol);
-                side.push(choice.residual.as_ref().map_or(0, |r| r.shift as i32 + 1));
-                coefficients.extend_from_slice(&choice.constant);
-                if let Some(residual) = choice.residual {
-                    coefficients.extend_from_slice(&residual.coefficients);
-                }
+                let choice = layout.encode_joint(j, &signal[range.clone()], tails[j].as_ref());
+                let shift = choice.residual.as_ref().map(|r| r.shift);
+                models.encode_joint(&mut encoder, j, &choice.base, shift);
+                tails[j] = Some(choice.tail);
+                residuals.extend(choice.residual);
             }
-            for block in root::blocks(range.len()) {
-                for &channel in &layout.translations {
+            let bands: Vec<&[i32]> =
+                residuals.iter().flat_map(|r| r.coefficients.chunks_exact(n)).collect();
+            models.rotation.encode(&mut encoder, &interleave(&bands, n));
+            let mut translation = Vec::new();
+            for block in root::blocks(n) {
+                for (c, &channel) in layout.translations.iter().enumerate() {
                     let values: Vec<f64> = block
                         .clone()
                         .map(|f| motion.data[(range.start + f) * motion.channels + channel] as f64)
                         .collect();
                     let coded = root::encode_block(&values);
-                    side.push(coded.exponent);
-                    coefficients.extend_from_slice(&coded.coefficients);
+                    models.encode_exponent(&mut encoder, c, coded.exponent);
+                    translation.extend_from_slice(&coded.coefficients);
                 }
             }
-            let side_bytes = encode_coefficients(&side);
-            let mut payload = ByteWriter::new();
-            payload.blob(&side_bytes);
-            payload.raw(&encode_coefficients(&coefficients));
+            models.translation.encode(&mut encoder, &translation);
             segments.push(Segment {
                 first_frame: range.start as u32,
-                frame_count: range.len() as u32,
-                payload: payload.into_bytes(),
+                frame_count: n as u32,
+                payload: encoder.finish(),
             });
         }
         let mut blob = ByteWriter::new();
         blob.u8(LAYOUT_VERSION);
         blob.f64(settings.et);
         blob.f64(settings.upper_ratio);
+        blob.f64(settings.limb_scaling);
         blob.varint(settings.max_segment as u64);
         blob.u8(settings.smooth as u8);
         blob.u32(database.id);
@@ -199,12 +213,13 @@ impl Codec for PrimitivesCodec {
         }
         let et = reader.f64("primitives et")?;
         let upper_ratio = reader.f64("primitives upper_ratio")?;
+        let limb_scaling = reader.f64("primitives limb_scaling")?;
         let max_segment =
             reader.varint_at_most("primitives max_segment", MAX_SEGMENT_FRAMES as u64)? as usize;
         let smooth = reader.u8("primitives smooth")? != 0;
         let database_id = reader.u32("primitives database id")?;
         let valid = |v: f64| v.is_finite() && v > 0.0 && v <= 100.0;
-        if !valid(et) || !valid(upper_ratio) || max_segment == 0 {
+        if !valid(et) || !valid(upper_ratio) || !valid(limb_scaling) || max_segment == 0 {
             return Err(Error::Corrupt { what: "primitives parameters out of range".into() });
         }
         let database = require_database(resources)?;
@@ -217,9 +232,12 @@ impl Codec for PrimitivesCodec {
                 ),
             ));
         }
-        let settings = Settings { et, max_segment, upper_ratio, smooth };
+        let settings = Settings { et, max_segment, upper_ratio, limb_scaling, smooth };
         let layout = Layout::new(skeleton, &settings, database)?;
-        Ok(Box::new(PrimitivesDecoder { layout, settings, previous: None }))
+        let models = layout.models();
+        let tails = vec![None; layout.joints.len()];
+        let shown = Vec::new();
+        Ok(Box::new(PrimitivesDecoder { layout, settings, models, tails, shown, next_frame: 0 }))
     }
 }
 
@@ -268,37 +286,82 @@ pub fn lower_body(skeleton: &Skeleton) -> Vec<bool> {
     lower
 }
 
+/// Each rotating joint's threshold: E_l = `et` for the lower body, E_u = `upper_ratio` · `et`
+/// for the upper body (thesis), times min(`limb_scaling`, R / reach) where reach is the
+/// limb the joint moves ([`Skeleton::limb_lengths`]) and R the longest such limb of its body
+/// part below the root. A rotation error θ moves the limb's end by about θ · reach, so with
+/// scaling a hand or toe may turn as far as moves its end the distance E_l or E_u moves the
+/// whole leg or arm — capped, since a short limb still shows its orientation.
+pub fn joint_thresholds(
+    skeleton: &Skeleton,
+    joints: &[RotatingJoint],
+    et: f64,
+    upper_ratio: f64,
+    limb_scaling: f64,
+) -> Vec<f64> {
+    let lower = lower_body(skeleton);
+    let reach = skeleton.limb_lengths();
+    let longest = |part: bool| {
+        (0..skeleton.joints.len())
+            .filter(|&i| lower[i] == part && skeleton.joints[i].parent.is_some())
+            .map(|i| reach[i])
+            .fold(0.0f64, f64::max)
+    };
+    let longest = [longest(false), longest(true)];
+    joints
+        .iter()
+        .map(|j| {
+            let part = lower[j.joint];
+            let threshold = if part { et } else { et * upper_ratio };
+            let ratio = longest[part as usize] / reach[j.joint].max(f64::MIN_POSITIVE);
+            threshold * ratio.clamp(1.0, limb_scaling.max(1.0))
+        })
+        .collect()
+}
+
 /// What both sides derive from the skeleton, the settings and the database.
 struct Layout {
     joints: Vec<RotatingJoint>,
     thresholds: Vec<f64>,
     /// Index of each joint's primitives in the database, if it knows the joint.
     primitives: Vec<Option<usize>>,
+    /// Each joint's primitives relative to their first frame ([`base::relative`]).
+    relative: Vec<Vec<Primitive>>,
     database: Arc<Database>,
     translations: Vec<usize>,
     to_radians: f64,
     channels: usize,
 }
 
-/// One joint-segment as the encoder chose it.
+/// One joint-segment as the encoder chose it, and the tail it leaves the next segment.
 struct JointChoice {
-    base_symbol: i32,
-    constant: Vec<i32>,
+    base: Base,
     residual: Option<Residual>,
+    tail: Tail,
 }
 
 impl Layout {
     fn new(skeleton: &Skeleton, settings: &Settings, database: &Arc<Database>) -> Result<Layout> {
         let joints = RotatingJoint::all(skeleton)?;
-        let lower = lower_body(skeleton);
-        let thresholds = joints
-            .iter()
-            .map(|j| if lower[j.joint] { settings.et } else { settings.et * settings.upper_ratio })
-            .collect();
-        let primitives = joints
+        let thresholds = joint_thresholds(
+            skeleton,
+            &joints,
+            settings.et,
+            settings.upper_ratio,
+            settings.limb_scaling,
+        );
+        let primitives: Vec<Option<usize>> = joints
             .iter()
             .map(|j| {
                 database.joints.iter().position(|d| d.name == j.name && !d.primitives.is_empty())
+            })
+            .collect();
+        let relative = primitives
+            .iter()
+            .map(|d| {
+                d.map_or(Vec::new(), |d| {
+                    database.joints[d].primitives.iter().map(base::relative).collect()
+                })
             })
             .collect();
         let translations = skeleton
@@ -312,6 +375,7 @@ impl Layout {
             joints,
             thresholds,
             primitives,
+            relative,
             database: Arc::clone(database),
             translations,
             to_radians: skeleton.angle_unit.to_radians(),
@@ -326,78 +390,82 @@ impl Layout {
         }
     }
 
-    /// The cheaper of "closest primitive + residual" and "constant base + residual".
-    fn encode_joint(&self, j: usize, original: &[Quat]) -> JointChoice {
+    /// Fresh entropy models for a stream with this layout.
+    fn models(&self) -> StreamModels {
+        let counts: Vec<usize> =
+            (0..self.joints.len()).map(|j| self.joint_primitives(j).len()).collect();
+        StreamModels::new(&counts, self.translations.len())
+    }
+
+    /// The base + residual with the fewest estimated bits. Candidates are tried cheapest
+    /// side information first, and the search stops at one that needs no residual.
+    fn encode_joint(&self, j: usize, original: &[Quat], tail: Option<&Tail>) -> JointChoice {
         let joint = &self.joints[j];
         let threshold = self.thresholds[j];
         let decode = |q: Quat| joint.decoded(q, self.to_radians);
         let n = original.len();
-        let mut best: Option<(f64, JointChoice)> = None;
         let primitives = self.joint_primitives(j);
         let normal = resample(original, NORMALISED_FRAMES);
         let normal: Primitive = std::array::from_fn(|f| normal[f]);
-        if let Some(k) = nearest(primitives, &normal) {
-            let base = stretch(&primitives[k], n);
-            let residual =
-                residual::encode(original, &base, threshold, joint.euler_frame(), &decode);
-            let bits = residual.as_ref().map_or(0.0, |r| r.1);
-            best = Some((
-                bits,
-                JointChoice {
-                    base_symbol: k as i32 + 1,
-                    constant: Vec::new(),
-                    residual: residual.map(|r| r.0),
-                },
-            ));
-        }
-        let needs_more = best.as_ref().is_none_or(|(bits, _)| *bits > 0.0);
-        if needs_more {
-            let middle = positive(original[n / 2]);
-            let constant: Vec<i32> = [middle.x, middle.y, middle.z]
-                .iter()
-                .map(|c| (c * CONSTANT_SCALE).round() as i32)
-                .collect();
-            let base = vec![constant_base(&constant); n];
-            let residual =
-                residual::encode(original, &base, threshold, joint.euler_frame(), &decode);
-            let bits = residual::estimated_bits(&constant) + residual.as_ref().map_or(0.0, |r| r.1);
-            if best.as_ref().is_none_or(|(b, _)| bits < *b) {
-                best = Some((
-                    bits,
-                    JointChoice { base_symbol: 0, constant, residual: residual.map(|r| r.0) },
-                ));
+        let index_bits = (primitives.len() as f64).log2().max(0.0);
+        // (base, estimated side bits); the side estimates only rank the candidates.
+        let mut candidates: Vec<(Base, f64)> = Vec::new();
+        if tail.is_some() {
+            candidates.push((Base::Hold, 1.0));
+            candidates.push((Base::Continue, 2.0));
+            if let Some(k) = nearest(&self.relative[j], &base::relative(&normal)) {
+                candidates.push((Base::Anchored(k), 3.0 + index_bits));
             }
         }
-        best.map(|(_, choice)| choice).unwrap_or(JointChoice {
-            base_symbol: 0,
-            constant: vec![0; 3],
-            residual: None,
-        })
+        if let Some(k) = nearest(primitives, &normal) {
+            candidates.push((Base::Primitive(k), 3.0 + index_bits));
+        }
+        let constant = Base::constant_for(original);
+        if let Base::Constant(components) = &constant {
+            candidates.push((constant, 4.0 + residual::estimated_bits(components)));
+        }
+        let mut best: Option<(f64, Base, Vec<Quat>, Option<Residual>)> = None;
+        for (base, side_bits) in candidates {
+            if best.as_ref().is_some_and(|b| side_bits >= b.0) {
+                continue;
+            }
+            let rotations = base.rotations(n, primitives, tail);
+            let residual =
+                residual::encode(original, &rotations, threshold, joint.euler_frame(), &decode);
+            let bits = side_bits + residual.as_ref().map_or(0.0, |r| r.1);
+            let done = residual.is_none();
+            if best.as_ref().is_none_or(|b| bits < b.0) {
+                best = Some((bits, base, rotations, residual.map(|r| r.0)));
+            }
+            if done {
+                break;
+            }
+        }
+        let (_, base, rotations, residual) = best.expect("the constant base is always a candidate");
+        let rotations = match &residual {
+            Some(r) => residual::reconstruct(&rotations, r, threshold, joint.euler_frame()),
+            None => rotations,
+        };
+        JointChoice { base, residual, tail: tail_of(&rotations) }
     }
 }
 
-/// A primitive stretched to `n` frames.
-fn stretch(primitive: &Primitive, n: usize) -> Vec<Quat> {
-    resample(primitive, n).into_iter().map(Quat::normalized).collect()
-}
-
-/// The rotation a constant base's three transmitted components stand for.
-fn constant_base(components: &[i32]) -> Quat {
-    let v: Vec<f64> = components.iter().map(|&c| c as f64 / CONSTANT_SCALE).collect();
-    let norm2: f64 = v.iter().map(|c| c * c).sum();
-    if norm2 > 1.0 {
-        let n = norm2.sqrt();
-        Quat::new(0.0, v[0] / n, v[1] / n, v[2] / n)
-    } else {
-        Quat::new((1.0 - norm2).sqrt(), v[0], v[1], v[2])
-    }
+/// The [`Tail`] a segment's decoded rotations leave the next one.
+fn tail_of(rotations: &[Quat]) -> Tail {
+    let n = rotations.len();
+    [rotations[n.saturating_sub(2)], rotations[n - 1]]
 }
 
 struct PrimitivesDecoder {
     layout: Layout,
     settings: Settings,
-    /// Last decoded rotation of every joint and the frame after it (for smoothing).
-    previous: Option<(usize, Vec<Quat>)>,
+    models: StreamModels,
+    /// Each joint's tail from the previous segment (before smoothing, as the encoder saw it).
+    tails: Vec<Option<Tail>>,
+    /// Each joint's last rotation as output (after smoothing), where smoothing starts from.
+    shown: Vec<Quat>,
+    /// The first frame of the segment that must come next.
+    next_frame: usize,
 }
 
 impl SegmentDecoder for PrimitivesDecoder {
@@ -407,7 +475,6 @@ impl SegmentDecoder for PrimitivesDecoder {
         frame_count: usize,
         payload: &[u8],
     ) -> Result<Vec<f32>> {
-        let layout = &self.layout;
         let n = frame_count;
         if n == 0 || n > self.settings.max_segment.max(MIN_SEGMENT_FRAMES) {
             return Err(Error::Corrupt {
@@ -417,68 +484,61 @@ impl SegmentDecoder for PrimitivesDecoder {
                 ),
             });
         }
-        let mut reader = ByteReader::new(payload);
-        let side_bytes = reader.blob("primitives side symbols", payload.len())?;
+        if first_frame != self.next_frame {
+            return Err(Error::Unsupported {
+                what: format!(
+                    "primitives segments decode in order from the stream's start: the segment at frame {first_frame} was asked for, frame {} is next",
+                    self.next_frame
+                ),
+            });
+        }
+        // Decode into copies and keep them only if the whole segment decodes, so a damaged
+        // payload leaves the decoder where it was.
+        let mut models = self.models.clone();
+        let layout = &self.layout;
+        let mut decoder = BinaryDecoder::new(payload);
+        let mut choices = Vec::with_capacity(layout.joints.len());
+        for (j, joint) in layout.joints.iter().enumerate() {
+            let has_tail = self.tails[j].is_some();
+            choices.push(models.decode_joint(&mut decoder, j, has_tail, &joint.name)?);
+        }
+        let with_residual = choices.iter().filter(|(_, shift)| shift.is_some()).count();
+        let count = 3 * with_residual * n;
+        let mut bands =
+            deinterleave(&models.rotation.decode(&mut decoder, count)?, 3 * with_residual, n)
+                .into_iter();
         let blocks: Vec<std::ops::Range<usize>> = root::blocks(n).collect();
-        let side = decode_coefficients(
-            side_bytes,
-            2 * layout.joints.len() + blocks.len() * layout.translations.len(),
-        )?;
-        let mut count = 0usize;
-        for (j, pair) in side.chunks(2).take(layout.joints.len()).enumerate() {
-            let (base, code) = (pair[0], pair[1]);
-            if base < 0 || base as usize > layout.joint_primitives(j).len() {
-                return Err(Error::Corrupt {
-                    what: format!(
-                        "joint `{}`: primitive {base} does not exist",
-                        layout.joints[j].name
-                    ),
-                });
+        let mut exponents = Vec::with_capacity(blocks.len() * layout.translations.len());
+        for _ in &blocks {
+            for c in 0..layout.translations.len() {
+                exponents.push(models.decode_exponent(&mut decoder, c, root::MAX_EXPONENT)?);
             }
-            if code < 0 || code as u32 > residual::MAX_SHIFT + 1 {
-                return Err(Error::Corrupt {
-                    what: format!(
-                        "joint `{}`: residual code {code} out of range",
-                        layout.joints[j].name
-                    ),
-                });
-            }
-            count += if base == 0 { 3 } else { 0 } + if code > 0 { 3 * n } else { 0 };
         }
-        let exponents = &side[2 * layout.joints.len()..];
-        if exponents.iter().any(|e| e.abs() > root::MAX_EXPONENT) {
-            return Err(Error::Corrupt { what: "translation step exponent out of range".into() });
-        }
-        count += n * layout.translations.len();
-        let coefficients =
-            decode_coefficients(reader.raw(reader.remaining(), "primitives coefficients")?, count)?;
+        let translation = models.translation.decode(&mut decoder, n * layout.translations.len())?;
+        check_complete(&decoder, payload.len(), "primitives segment")?;
 
         let mut samples = vec![0f32; n * layout.channels];
-        let mut at = 0usize;
-        let mut take = |len: usize| {
-            let slice = &coefficients[at..at + len];
-            at += len;
-            slice
-        };
-        let mut last = Vec::with_capacity(layout.joints.len());
-        let previous =
-            self.previous.take().filter(|(end, _)| self.settings.smooth && *end == first_frame);
-        for (j, joint) in layout.joints.iter().enumerate() {
-            let (base_symbol, code) = (side[2 * j], side[2 * j + 1]);
-            let base = if base_symbol == 0 {
-                vec![constant_base(take(3)); n]
-            } else {
-                stretch(&layout.joint_primitives(j)[base_symbol as usize - 1], n)
+        let mut tails = Vec::with_capacity(layout.joints.len());
+        let mut shown = Vec::with_capacity(layout.joints.len());
+        let smooth_from = if self.settings.smooth { self.shown.as_slice() } else { &[] };
+        for (j, (joint, (base, shift))) in layout.joints.iter().zip(&choices).enumerate() {
+            let base = base.rotations(n, layout.joint_primitives(j), self.tails[j].as_ref());
+            let mut rotations = match shift {
+                Some(shift) => {
+                    let coefficients: Vec<i32> = bands.by_ref().take(3).flatten().collect();
+                    let residual = Residual { shift: *shift, coefficients };
+                    residual::reconstruct(
+                        &base,
+                        &residual,
+                        layout.thresholds[j],
+                        joint.euler_frame(),
+                    )
+                }
+                None => base,
             };
-            let mut rotations = if code > 0 {
-                let residual =
-                    Residual { shift: code as u32 - 1, coefficients: take(3 * n).to_vec() };
-                residual::reconstruct(&base, &residual, layout.thresholds[j], joint.euler_frame())
-            } else {
-                base
-            };
-            if let Some((_, tails)) = &previous {
-                smoothing::smooth_join(&mut [tails[j]], &mut rotations, smoothing::WINDOW);
+            tails.push(Some(tail_of(&rotations)));
+            if let Some(previous) = smooth_from.get(j) {
+                smoothing::smooth_join(&mut [*previous], &mut rotations, smoothing::WINDOW);
             }
             for (f, q) in rotations.iter().enumerate() {
                 joint.write(
@@ -487,20 +547,24 @@ impl SegmentDecoder for PrimitivesDecoder {
                     layout.to_radians,
                 );
             }
-            last.push(rotations[n - 1]);
+            shown.push(rotations[n - 1]);
         }
+        let mut values = translation.chunks_exact(1).map(|v| v[0]);
         for (b, block) in blocks.iter().enumerate() {
             for (c, &channel) in layout.translations.iter().enumerate() {
                 let coded = root::Block {
                     exponent: exponents[b * layout.translations.len() + c],
-                    coefficients: take(block.len()).to_vec(),
+                    coefficients: values.by_ref().take(block.len()).collect(),
                 };
                 for (f, v) in block.clone().zip(root::decode_block(&coded)) {
                     samples[f * layout.channels + channel] = v as f32;
                 }
             }
         }
-        self.previous = Some((first_frame + n, last));
+        self.models = models;
+        self.tails = tails;
+        self.shown = shown;
+        self.next_frame = first_frame + n;
         Ok(samples)
     }
 }

@@ -137,7 +137,33 @@ pub fn encode(
         shift += 1;
         try_shift(shift, &mut best);
     }
-    best.map(|(residual, bits, _)| (residual, bits))
+    best.map(|(residual, bits, error)| {
+        if error > threshold {
+            return (residual, bits);
+        }
+        let target = Target { original, base, threshold, frame, decode };
+        let residual = prune(&target, residual);
+        let bits = estimated_bits(&residual.coefficients);
+        (residual, bits)
+    })
+}
+
+/// Zeroes kept coefficients smallest first wherever the decoded segment stays within the
+/// threshold without them: the largest-first count search keeps a few the bound never needed.
+fn prune(target: &Target, mut residual: Residual) -> Residual {
+    let Target { original, base, threshold, frame, decode } = *target;
+    let mut kept: Vec<usize> =
+        (0..residual.coefficients.len()).filter(|&i| residual.coefficients[i] != 0).collect();
+    kept.sort_by_key(|&i| (residual.coefficients[i].unsigned_abs(), std::cmp::Reverse(i)));
+    for i in kept {
+        let value = residual.coefficients[i];
+        residual.coefficients[i] = 0;
+        let decoded = reconstruct(base, &residual, threshold, frame);
+        if max_error(original, &decoded, decode) > threshold {
+            residual.coefficients[i] = value;
+        }
+    }
+    residual
 }
 
 /// What a residual must reach: `original` from `base` within `threshold` after `decode`.
