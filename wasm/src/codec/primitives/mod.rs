@@ -442,8 +442,11 @@ impl Layout {
             }
         }
         let (_, base, rotations, residual) = best.expect("the constant base is always a candidate");
+        let frame = joint.euler_frame();
+        let residual =
+            residual.map(|r| residual::prune(original, &rotations, threshold, frame, &decode, r));
         let rotations = match &residual {
-            Some(r) => residual::reconstruct(&rotations, r, threshold, joint.euler_frame()),
+            Some(r) => residual::reconstruct(&rotations, r, threshold, frame),
             None => rotations,
         };
         JointChoice { base, residual, tail: tail_of(&rotations) }
