@@ -127,9 +127,17 @@ pub fn encode(
         if better {
             *best = Some(candidate);
         }
+        better
     };
+    // Bits against shift are close to convex: once two finer steps in a row lose to a step
+    // that meets the threshold, the finer ones lose too.
+    let mut losses = 0;
     for shift in SHIFTS.filter(|&s| fits_ten_bits(s)) {
-        try_shift(shift, &mut best);
+        let better = try_shift(shift, &mut best);
+        losses = if better { 0 } else { losses + 1 };
+        if losses == 2 && best.as_ref().is_some_and(|b| b.2 <= threshold) {
+            break;
+        }
     }
     // No 10-bit step meets the threshold (a large residual with a tight threshold): finer.
     let mut shift = *SHIFTS.end();
