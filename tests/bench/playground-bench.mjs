@@ -6,15 +6,20 @@
  * page as ASF + AMC. Baseline in the same run: the same codec's encodeClip + decodeStream in
  * Node on the same clip and knob values (the codec work behind one picture), so
  * `latency / baseline` is what the page adds (bone data, transfer, clip build, render wait).
+ * For `spiht` the page shows each knob position as a cut of one encode (embedded-cuts.ts), so
+ * its latency is below that baseline; `dragEndToDirectEncodePictureMs` is the time from the
+ * drag's last input to the direct encode's picture, which follows 200 ms after the knob rests.
+ * The browser's frame interval (`renderFrameIntervalMs`, SwiftShader on the CPU here) bounds
+ * every latency from below: a picture waits for the next frame and then renders in it.
  *
  *   npm run bench:playground            # prints one JSON object
  *   MOVES=20 npm run bench:playground   # more knob moves per codec
  */
-import { spawn } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from '@playwright/test';
+import { createServer } from 'vite';
 
 const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 const dataDir = path.resolve(repoRoot, process.env.MOCAP_DATA_DIR || path.join('..', 'shared', 'mocap'));
@@ -38,24 +43,19 @@ export function lengthenAmc(text, frames) {
   return { text: `${out.join('\n')}\n`, sourceFrames: blocks.length };
 }
 
+/**
+ * The dev server (the test hook needs a dev build), in this process and without a file
+ * watcher: other people's edits during a run must not reload the page mid-measurement.
+ */
 async function startServer() {
-  const server = spawn(
-    process.execPath,
-    ['node_modules/vite/bin/vite.js', '--config', 'web/vite.config.ts', '--host', '127.0.0.1', '--port', String(PORT), '--strictPort', '--bypass-lock'],
-    { cwd: repoRoot, env: { ...process.env, MOCAP_DATA_DIR: dataDir }, stdio: ['ignore', 'ignore', 'pipe'] },
-  );
-  const url = `http://127.0.0.1:${PORT}/`;
-  for (let i = 0; i < 120; i++) {
-    if (server.exitCode !== null) throw new Error(`vite exited with ${server.exitCode}`);
-    try {
-      if ((await fetch(url)).ok) return { server, url };
-    } catch {
-      /* not up yet */
-    }
-    await new Promise((r) => setTimeout(r, 500));
-  }
-  server.kill();
-  throw new Error('vite did not start');
+  process.env.MOCAP_DATA_DIR = dataDir;
+  const server = await createServer({
+    configFile: path.join(repoRoot, 'web', 'vite.config.ts'),
+    logLevel: 'info',
+    server: { host: '127.0.0.1', port: PORT, strictPort: true, watch: null, hmr: false },
+  });
+  await server.listen();
+  return { server: { kill: () => void server.close() }, url: `http://127.0.0.1:${PORT}/` };
 }
 
 /** The page's crowd view on the loaded clip: 8 characters sharing 40 kbit/s. */
@@ -174,6 +174,11 @@ async function main() {
     const results = {};
     for (const codec of codecs) {
       await page.getByTestId('codec-select').selectOption(codec);
+      if (await page.getByTestId('primitive-db-build').isVisible()) {
+        // The primitives codec waits for a database the page trains or loads on request.
+        results[codec] = { skipped: (await page.getByTestId('primitive-db-status').textContent()) || 'no primitive database' };
+        continue;
+      }
       const usable = await page
         .getByTestId('status')
         .filter({ hasText: ` ${codec} ` })
@@ -187,7 +192,11 @@ async function main() {
         const slider = document.querySelector('[data-testid=alpha-slider]');
         const hook = window.__playground;
         const waitForSample = async (count) => {
-          while ((hook.latency()?.count ?? 0) < count) await new Promise((r) => setTimeout(r, 5));
+          const given = performance.now() + 120_000;
+          while ((hook.latency()?.count ?? 0) < count) {
+            if (performance.now() > given) throw new Error(`no picture for knob ${document.querySelector('[data-testid=knob-value]').textContent}`);
+            await new Promise((r) => setTimeout(r, 5));
+          }
         };
         const knobs = [];
         const start = hook.latency()?.count ?? 0;
@@ -209,7 +218,14 @@ async function main() {
         }
         await waitForSample(start + moves + 1);
         const after = hook.latency();
-        return { single, workerRoundTrip, dragLastMs: after.lastMs, knobs };
+        // spiht: a moving knob shows cuts of one encode; the direct encode follows once it rests.
+        let exact;
+        if (hook.exactLatency !== undefined && document.querySelector('[data-testid=status]').textContent.includes('cut of one encode')) {
+          const given = performance.now() + 120_000;
+          while ((hook.exactLatency()?.count ?? 0) < 1 && performance.now() < given) await new Promise((r) => setTimeout(r, 5));
+          exact = hook.exactLatency();
+        }
+        return { single, workerRoundTrip, dragLastMs: after.lastMs, knobs, exact };
       }, MOVES);
       const knobName = await page.locator('#knob-label').textContent();
       const baselineMs = await nodeBaseline(asf, amc, codec, run.knobs.map((k) => ({ [knobName]: k })));
@@ -223,7 +239,9 @@ async function main() {
         nodeEncodeDecodeMedianMs: round(baselineMs),
         ratioToNodeEncodeDecode: round(run.single.medianMs / baselineMs),
         under100ms: run.single.medianMs < 100,
+        ...(run.exact ? { picturesAreCutsOfOneEncode: true, dragEndToDirectEncodePictureMs: round(run.exact.lastMs) } : {}),
       };
+      console.error(`${codec}: ${JSON.stringify(results[codec])}`);
     }
     const crowdView = await crowdRealTime(page);
     const throughput = await realTimeDecodes(asf, amc, 'spiht', [{ kbps: 2 }, { kbps: 8 }, { kbps: 32 }]);

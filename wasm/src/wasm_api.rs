@@ -368,6 +368,128 @@ pub fn truncate_stream(bytes: &[u8], kbps: f64) -> Result<Vec<u8>, JsError> {
     .map_err(js_error)
 }
 
+/// Segment `index`'s payload of a complete `spiht` stream cut to at most `budget` bytes, as
+/// `truncateStream` would cut it: a packet shortened to fit a link. `StreamDecoder`'s
+/// `decodeCutSegment` decodes it.
+#[wasm_bindgen(js_name = truncateSegment)]
+pub fn truncate_segment(bytes: &[u8], index: usize, budget: usize) -> Result<Vec<u8>, JsError> {
+    crate::codec::spiht::truncate::truncate_stream_segment(bytes, index, budget).map_err(js_error)
+}
+
+/// Cuts a `spiht` stream to the rate `params_json` asks for (`cr`, or `kbps` when positive,
+/// read as a `spiht` encode would read them), so the cut has exactly the segment budgets a
+/// direct encode with those parameters gets. The playground cuts one encode to every knob value.
+#[wasm_bindgen(js_name = truncateStreamToParams)]
+pub fn truncate_stream_to_params(bytes: &[u8], params_json: &str) -> Result<Vec<u8>, JsError> {
+    use crate::codec::spiht;
+    let run = || {
+        let params = codec_by_name(spiht::NAME)?.params_from_json(params_json)?;
+        spiht::truncate::truncate_stream(bytes, spiht::rate_target(&params)?)
+    };
+    run().map_err(js_error)
+}
+
+/// The figures of `evaluateCodec` for a stream that is already encoded and decoded (its
+/// [`crate::eval::SizeMetrics`] and [`crate::eval::compare`] against `clip`), so a picture
+/// decoded for the screen is measured without encoding it again: JSON with the size fields
+/// (`raw_bytes`, `payload_bytes`, `skeleton_bytes`, `cr`, `kbps`) and the error fields
+/// (`pos_err_mean_cm`, …, `per_joint`) of the evaluation report.
+#[wasm_bindgen(js_name = measureDecoded)]
+pub fn measure_decoded(
+    clip: &WasmClip,
+    stream: &[u8],
+    decoded: &WasmClip,
+) -> Result<String, JsError> {
+    #[derive(serde::Serialize)]
+    struct Figures {
+        #[serde(flatten)]
+        sizes: crate::eval::SizeMetrics,
+        #[serde(flatten)]
+        errors: crate::eval::ErrorReport,
+    }
+    let run = || {
+        let motion = &clip.clip.motion;
+        let sizes = crate::eval::SizeMetrics::of_stream(
+            stream,
+            motion.frame_count(),
+            motion.channels,
+            motion.frame_rate,
+        )?;
+        Ok::<_, Error>(Figures { sizes, errors: crate::eval::compare(&clip.clip, &decoded.clip)? })
+    };
+    let figures = run().map_err(js_error)?;
+    serde_json::to_string(&figures).map_err(|e| JsError::new(&e.to_string()))
+}
+
+/// What a character on screen needs of a clip, from one forward-kinematics pass:
+/// `Clip.positionsCm()` and `Clip.localRotations()` (up to rounding: each local rotation is
+/// the parent's world rotation undone from the joint's, instead of being rebuilt from the
+/// Euler channels). Each `take…` hands its array over once (later calls return it empty).
+#[wasm_bindgen(js_name = BoneData)]
+pub struct WasmBoneData {
+    positions_cm: Vec<f32>,
+    local_rotations: Vec<f32>,
+}
+
+#[wasm_bindgen(js_class = BoneData)]
+impl WasmBoneData {
+    /// World joint positions in cm, `frames × joints × 3` (like `Clip.positionsCm`).
+    #[wasm_bindgen(js_name = takePositionsCm)]
+    pub fn take_positions_cm(&mut self) -> Vec<f32> {
+        std::mem::take(&mut self.positions_cm)
+    }
+
+    /// Local rotations `x, y, z, w`, joint-major `joints × frames × 4` (like `Clip.localRotations`).
+    #[wasm_bindgen(js_name = takeLocalRotations)]
+    pub fn take_local_rotations(&mut self) -> Vec<f32> {
+        std::mem::take(&mut self.local_rotations)
+    }
+}
+
+#[wasm_bindgen(js_class = Clip)]
+impl WasmClip {
+    /// [`WasmBoneData`] of this clip.
+    #[wasm_bindgen(js_name = boneData)]
+    pub fn bone_data(&self) -> Result<WasmBoneData, JsError> {
+        bone_data(&self.clip)
+    }
+}
+
+fn bone_data(clip: &model::Clip) -> Result<WasmBoneData, JsError> {
+    let (s, m) = (&clip.skeleton, &clip.motion);
+    let kinematics = Kinematics::new(s).map_err(js_error)?;
+    let (frames, joints, to_radians) = (m.frame_count(), s.joints.len(), s.angle_unit.to_radians());
+    let mut positions_cm = Vec::with_capacity(frames * joints * 3);
+    let mut local_rotations = vec![0.0f32; joints * frames * 4];
+    for f in 0..frames {
+        let pose = kinematics.pose(m.frame(f), to_radians);
+        for p in &pose.positions {
+            positions_cm.extend(p.iter().map(|&c| (c * s.unit_cm) as f32));
+        }
+        for (j, joint) in s.joints.iter().enumerate() {
+            let world = pose.rotations[j];
+            let q = match joint.parent {
+                Some(p) => pose.rotations[p].conjugate().compose(world).normalized(),
+                None => world,
+            };
+            let at = (j * frames + f) * 4;
+            local_rotations[at..at + 4]
+                .copy_from_slice(&[q.x as f32, q.y as f32, q.z as f32, q.w as f32]);
+        }
+    }
+    Ok(WasmBoneData { positions_cm, local_rotations })
+}
+
+/// Where the bits of a `spiht` stream went, read back from the stream (the bits the decoder
+/// reads for every channel, summed over segments; not the planned shares): the JSON of
+/// [`crate::codec::spiht::spent::BitAllocation`] — `channels` and `joints` with their `bits`,
+/// `side_bits`, `unused_bits`, `payload_bytes`, `stream_bytes`. Other codecs' streams throw.
+#[wasm_bindgen(js_name = spihtBitAllocation)]
+pub fn spiht_bit_allocation(bytes: &[u8]) -> Result<String, JsError> {
+    let allocation = crate::codec::spiht::spent::spent_bits(bytes).map_err(js_error)?;
+    serde_json::to_string(&allocation).map_err(|e| JsError::new(&e.to_string()))
+}
+
 /// Shares `total_kbps` among characters by distance to the camera (thesis eqs. 6.4–6.5):
 /// `distances_json` is a JSON array of positive distances, the result a JSON array of
 /// per-character kbit/s in the same order (the nearest gets the most).
@@ -451,6 +573,38 @@ impl WasmStreamDecoder {
     #[wasm_bindgen(js_name = decodeSegment)]
     pub fn decode_segment(&mut self, index: usize, payload: &[u8]) -> Result<Vec<f32>, JsError> {
         self.decoder.decode_segment(index, payload).map_err(js_error)
+    }
+
+    /// Like `decodeSegment`, for a payload the sender cut short (`truncateSegment`): at most
+    /// the segment's length, decoded at the quality its bytes carry.
+    #[wasm_bindgen(js_name = decodeCutSegment)]
+    pub fn decode_cut_segment(
+        &mut self,
+        index: usize,
+        payload: &[u8],
+    ) -> Result<Vec<f32>, JsError> {
+        self.decoder.decode_cut_segment(index, payload).map_err(js_error)
+    }
+
+    /// The whole stream's samples (`frameCount × channelCount`, row-major: decoded segments,
+    /// gaps filled however the caller conceals them) as a `Clip` on the stream's skeleton, so
+    /// its bone data, FK positions and errors come from the same code as any decoded clip.
+    #[wasm_bindgen(js_name = toClip)]
+    pub fn to_clip(&self, samples: Vec<f32>) -> Result<WasmClip, JsError> {
+        let run = || {
+            let header = self.decoder.header();
+            let channels = header.channel_count as usize;
+            let expected = header.frame_count as usize * channels;
+            if samples.len() != expected {
+                return Err(Error::parameter(
+                    "samples",
+                    format!("{} samples for a stream of {expected}", samples.len()),
+                ));
+            }
+            let motion = model::Motion::new(header.frame_rate, channels, samples)?;
+            model::Clip::new("streamed", self.decoder.skeleton().clone(), motion)
+        };
+        run().map(|clip| WasmClip { clip }).map_err(js_error)
     }
 
     #[wasm_bindgen(js_name = decodeSegmentPositionsCm)]

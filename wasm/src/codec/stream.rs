@@ -121,15 +121,7 @@ impl StreamDecoder {
     /// Samples (`frame_count × channels`, row-major) of segment `index` from its payload,
     /// which must match the index's length and CRC.
     pub fn decode_segment(&mut self, index: usize, payload: &[u8]) -> Result<Vec<f32>> {
-        let entry = *self.index.segments.get(index).ok_or_else(|| {
-            Error::parameter(
-                "segment",
-                format!(
-                    "segment {index} does not exist (the stream has {})",
-                    self.index.segments.len()
-                ),
-            )
-        })?;
+        let entry = self.entry(index)?;
         if payload.len() != entry.length {
             return Err(Error::Truncated {
                 what: format!("segment {index}"),
@@ -140,6 +132,46 @@ impl StreamDecoder {
         if crc32fast::hash(payload) != entry.crc32 {
             return Err(Error::Corrupt { what: format!("segment {index}: CRC mismatch") });
         }
+        self.decode_entry(index, entry, payload)
+    }
+
+    /// Samples of segment `index` from a payload the sender cut short (an embedded codec's
+    /// packet cut to fit a link, e.g. by `spiht::truncate::truncate_stream_segment`): at most
+    /// the index's length. Its CRC covers the whole payload, so it cannot be checked; the
+    /// codec decodes whatever bytes it gets without panicking.
+    pub fn decode_cut_segment(&mut self, index: usize, payload: &[u8]) -> Result<Vec<f32>> {
+        let entry = self.entry(index)?;
+        if payload.len() > entry.length {
+            return Err(Error::parameter(
+                "payload",
+                format!(
+                    "{} bytes for segment {index}, longer than its {} bytes",
+                    payload.len(),
+                    entry.length
+                ),
+            ));
+        }
+        self.decode_entry(index, entry, payload)
+    }
+
+    fn entry(&self, index: usize) -> Result<crate::bitstream::container::SegmentEntry> {
+        self.index.segments.get(index).copied().ok_or_else(|| {
+            Error::parameter(
+                "segment",
+                format!(
+                    "segment {index} does not exist (the stream has {})",
+                    self.index.segments.len()
+                ),
+            )
+        })
+    }
+
+    fn decode_entry(
+        &mut self,
+        index: usize,
+        entry: crate::bitstream::container::SegmentEntry,
+        payload: &[u8],
+    ) -> Result<Vec<f32>> {
         let frames = entry.frame_count as usize;
         let samples = self.decoder.decode_segment(entry.first_frame as usize, frames, payload)?;
         if samples.len() != frames * self.skeleton.channel_count() {

@@ -4,6 +4,7 @@
  * one still waiting in its queue with `stale` instead of running it.
  */
 import type { ClipInfo, CodecDescription, CodecParams, EvaluationReport } from './wasm-codec.ts';
+import type { LinkSettings, PacketOutcome } from '../playground/link-simulation.ts';
 
 export type ClipSource =
   | { format: 'bvh'; name: string; bvhText: string; unitCm: number }
@@ -47,10 +48,20 @@ export type CodecRequestBody =
   | { kind: 'loadClip'; clipKey: string; source: ClipSource; rig?: boolean }
   | { kind: 'releaseClip'; clipKey: string }
   | { kind: 'evaluate'; clipKey: string; codec: string; params: CodecParams; rig?: boolean }
-  /** Encode + decode only, no error report: the fast path to a new picture while tuning. */
-  | { kind: 'decode'; clipKey: string; codec: string; params: CodecParams; rig?: boolean }
-  /** Report only (no decoded motion, no stream): for sweeps and the figures next to a `decode`. */
-  | { kind: 'measure'; clipKey: string; codec: string; params: CodecParams }
+  /**
+   * Encode + decode only, no error report: the fast path to a new picture while tuning. With
+   * `embeddedCut`, a `spiht` picture may come from one cached encode cut to the knob's rate
+   * (`truncateStreamToParams`) instead of a direct encode; the answer says so in `cut`.
+   */
+  | { kind: 'decode'; clipKey: string; codec: string; params: CodecParams; rig?: boolean; embeddedCut?: boolean }
+  /** Where a `spiht` stream's bits went (`spihtBitAllocation`): spent bits per channel and joint. */
+  | { kind: 'bitAllocation'; stream: Uint8Array }
+  /**
+   * Report only (no decoded motion, no stream): for sweeps and the figures next to a `decode`.
+   * `ofPicture`: the figures of the clip's newest `decode` when it had these parameters (no
+   * second encode; for a `spiht` cut, the cut's figures).
+   */
+  | { kind: 'measure'; clipKey: string; codec: string; params: CodecParams; ofPicture?: boolean }
   /** BVH text of the clip's most recent `evaluate` or `decode` result (the decoded motion). */
   | { kind: 'exportDecodedBvh'; clipKey: string }
   | { kind: 'capabilities' }
@@ -59,6 +70,11 @@ export type CodecRequestBody =
    * characters at `distances` by `crowdBudgets`, each cut to its share by `truncateStream`.
    */
   | { kind: 'crowd'; clipKey: string; distances: number[]; totalKbps: number }
+  /**
+   * Streaming view: one `spiht` encode of the clip at `sourceKbps` (segments of `window`
+   * frames), its segments sent as packets over the simulated `link`, decoded as they arrive.
+   */
+  | { kind: 'stream'; clipKey: string; sourceKbps: number; window: number; link: LinkSettings }
   /** Makes a database file (`mocap-codec db build`) the one every later codec call uses. */
   | { kind: 'loadPrimitiveDatabase'; bytes: Uint8Array }
   /**
@@ -76,14 +92,33 @@ export interface CodecAnswers {
   loadClip: SkeletonMotion;
   releaseClip: null;
   evaluate: { report: EvaluationReport; decoded: SkeletonMotion; stream: Uint8Array };
-  decode: { decoded: SkeletonMotion; stream: Uint8Array };
+  decode: { decoded: SkeletonMotion; stream: Uint8Array; cut?: boolean };
+  bitAllocation: BitAllocation;
   measure: EvaluationReport;
   exportDecodedBvh: string;
   capabilities: CodecCapabilities;
   crowd: CrowdAnswer;
+  stream: StreamAnswer;
   loadPrimitiveDatabase: PrimitiveDatabaseInfo;
   buildPrimitiveDatabase: { info: PrimitiveDatabaseInfo; bytes: Uint8Array };
   primitiveDatabase: PrimitiveDatabaseInfo | null;
+}
+
+/**
+ * `spihtBitAllocation`'s answer: the bits the decoder reads for every channel and joint, summed
+ * over the segments (what the stream carries, not a plan). `8 · payload_bytes` = channel bits +
+ * `side_bits` (shared headers and sets) + `unused_bits`; the rest of `stream_bytes` is container.
+ */
+export interface BitAllocation {
+  frames: number;
+  frame_rate: number;
+  segments: number;
+  stream_bytes: number;
+  payload_bytes: number;
+  side_bits: number;
+  unused_bits: number;
+  channels: { name: string; joint: number; bits: number }[];
+  joints: { name: string; joint: number; part: string; channels: number; bits: number }[];
 }
 
 /** What `loadPrimitiveDatabase` reports about a database. */
@@ -110,6 +145,27 @@ export interface CrowdAnswer {
   characters: CrowdCharacter[];
   /** Clip duration / mean per-character decode time: characters one core decodes in real time. */
   realTimeCharacters: number;
+}
+
+export interface StreamSegment extends PacketOutcome {
+  firstFrame: number;
+  frameCount: number;
+  /** Mean joint error of the segment's frames as played (decoded or concealed), cm. */
+  errMeanCm: number;
+}
+
+export interface StreamAnswer {
+  segments: StreamSegment[];
+  /** Size of the encoded stream's motion (all payloads) as kbit/s. */
+  sourceKbps: number;
+  /** Bytes of packets that arrived in time, as kbit/s over the clip. */
+  usableKbps: number;
+  /** `Clip.errorAgainst` of the played motion: whole-clip error. */
+  errMeanCm: number;
+  errMaxCm: number;
+  /** Receiving side in the worker: segment decodes, concealment, bone data. */
+  decodeMs: number;
+  played: SkeletonMotion;
 }
 
 export type CodecResponse =

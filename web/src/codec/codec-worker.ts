@@ -18,15 +18,26 @@ import type {
   CrowdCharacter,
   PrimitiveDatabaseInfo,
   SkeletonMotion,
+  StreamAnswer,
 } from './codec-protocol.ts';
+import type { LinkSettings } from '../playground/link-simulation.ts';
+import { receiveOverLink } from './stream-over-link.ts';
+import { EmbeddedCuts } from './embedded-cuts.ts';
+import { DecodedFigures } from './decoded-figures.ts';
 
 const clips = new Map<string, WasmClip>();
 /** The crowd's full-rate `spiht` stream per clip key and total rate; characters truncate it. */
 const crowdStreams = new Map<string, { totalKbps: number; stream: Uint8Array }>();
+/** The streaming view's source `spiht` stream per clip key, with the rate and window it has. */
+const streamingSources = new Map<string, { sourceKbps: number; window: number; stream: Uint8Array }>();
 /** The newest decoded clip per clip key, kept for export. */
 const decodedClips = new Map<string, WasmClip>();
+/** `spiht` knob values served as cuts of one encode per clip (see embedded-cuts.ts). */
+const embeddedCuts = new EmbeddedCuts();
+/** The stream behind each clip's newest `decode`, so its `measure` need not encode again. */
+const decodedFigures = new DecodedFigures();
 /** Bindings the page may use when present (added by other codec work). */
-const OPTIONAL_EXPORTS = ['truncateStream', 'crowdBudgets', 'StreamDecoder', 'loadPrimitiveDatabase', 'blendClips', 'PrimitiveDatabaseBuilder'];
+const OPTIONAL_EXPORTS = ['truncateStream', 'crowdBudgets', 'StreamDecoder', 'loadPrimitiveDatabase', 'blendClips', 'PrimitiveDatabaseBuilder', 'truncateSegment'];
 const queue: CodecRequest[] = [];
 /** Newest request id seen per lane; queued requests older than it are stale. */
 const newestInLane = new Map<string, number>();
@@ -49,7 +60,9 @@ function scheduleDrain(): void {
 }
 
 async function drainOne(): Promise<void> {
-  const request = queue.shift();
+  // A new picture goes before the figures of an older one (those are superseded anyway).
+  const picture = queue[0]?.lane === 'report' ? queue.findIndex((r) => r.lane === 'preview') : -1;
+  const request = picture > 0 ? queue.splice(picture, 1)[0] : queue.shift();
   if (request !== undefined) {
     if (request.lane !== undefined && newestInLane.get(request.lane) !== request.id) {
       reply({ id: request.id, stale: true });
@@ -80,6 +93,8 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
       clips.set(request.clipKey, clip);
       decodedClips.get(request.clipKey)?.free();
       decodedClips.delete(request.clipKey);
+      embeddedCuts.release(request.clipKey);
+      decodedFigures.release(request.clipKey);
       const motion = toMotion(clip, request.rig === true);
       return { value: motion, transfer: motionBuffers(motion) };
     }
@@ -89,9 +104,14 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
         map.delete(request.clipKey);
       }
       crowdStreams.delete(request.clipKey);
+      embeddedCuts.release(request.clipKey);
+      decodedFigures.release(request.clipKey);
+      streamingSources.delete(request.clipKey);
       return { value: null };
     case 'crowd':
       return crowd(codec, request.clipKey, request.distances, request.totalKbps);
+    case 'stream':
+      return streamOverLink(codec, request.clipKey, request.sourceKbps, request.window, request.link);
     case 'loadPrimitiveDatabase':
       return { value: loadDatabase(codec, request.bytes).info };
     case 'buildPrimitiveDatabase':
@@ -99,7 +119,12 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
     case 'primitiveDatabase':
       return { value: primitiveDatabase?.info ?? null };
     case 'measure': {
-      const evaluation = codec.evaluateCodec(loadedClip(request.clipKey), request.codec, JSON.stringify(request.params));
+      const clip = loadedClip(request.clipKey);
+      const figures = request.ofPicture
+        ? decodedFigures.report(codec, request.clipKey, clip, decodedClips.get(request.clipKey), request.codec, request.params)
+        : undefined;
+      if (figures !== undefined) return { value: figures };
+      const evaluation = codec.evaluateCodec(clip, request.codec, JSON.stringify(request.params));
       try {
         return { value: JSON.parse(evaluation.report()) as EvaluationReport };
       } finally {
@@ -107,12 +132,19 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
       }
     }
     case 'decode': {
-      const stream = codec.encodeClip(loadedClip(request.clipKey), request.codec, JSON.stringify(request.params));
+      const clip = loadedClip(request.clipKey);
+      const cutStream = request.embeddedCut ? embeddedCuts.cut(codec, request.clipKey, clip, request.codec, request.params) : undefined;
+      const started = performance.now();
+      const stream = cutStream ?? codec.encodeClip(clip, request.codec, JSON.stringify(request.params));
+      const encoded = performance.now();
       const decodedClip = codec.decodeStream(stream);
       keepDecoded(request.clipKey, decodedClip);
+      decodedFigures.keep(request.clipKey, request.codec, request.params, stream, encoded - started, performance.now() - encoded);
       const decoded = toMotion(decodedClip, request.rig === true);
-      return { value: { decoded, stream }, transfer: [...motionBuffers(decoded), stream.buffer] };
+      return { value: { decoded, stream, cut: cutStream !== undefined }, transfer: [...motionBuffers(decoded), stream.buffer] };
     }
+    case 'bitAllocation':
+      return { value: JSON.parse(codec.spihtBitAllocation(request.stream)) };
     case 'exportDecodedBvh': {
       const decoded = decodedClips.get(request.clipKey);
       if (decoded === undefined) throw new Error('nothing decoded yet for this clip: move the knob first');
@@ -122,6 +154,7 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
       return { value: { exports: OPTIONAL_EXPORTS.filter((name) => name in codec) } };
     case 'evaluate': {
       const clip = loadedClip(request.clipKey);
+      decodedFigures.release(request.clipKey); // the decoded clip kept for export changes
       const evaluation = codec.evaluateCodec(clip, request.codec, JSON.stringify(request.params));
       try {
         const report = JSON.parse(evaluation.report()) as EvaluationReport;
@@ -170,6 +203,32 @@ function crowd(codec: CodecModule, clipKey: string, distances: number[], totalKb
   };
 }
 
+/** Streaming view: the clip's `spiht` stream (encoded once per rate and window) over the link. */
+function streamOverLink(
+  codec: CodecModule,
+  clipKey: string,
+  sourceKbps: number,
+  window: number,
+  link: LinkSettings,
+): { value: StreamAnswer; transfer: Transferable[] } {
+  const clip = loadedClip(clipKey);
+  let source = streamingSources.get(clipKey);
+  if (source === undefined || source.sourceKbps !== sourceKbps || source.window !== window) {
+    const stream = codec.encodeClip(clip, 'spiht', JSON.stringify({ kbps: sourceKbps, window }));
+    source = { sourceKbps, window, stream };
+    streamingSources.set(clipKey, source);
+  }
+  const started = performance.now();
+  const { played: playedClip, ...reception } = receiveOverLink(codec, clip, source.stream, link);
+  try {
+    const played = toMotion(playedClip, true);
+    const value: StreamAnswer = { ...reception, decodeMs: performance.now() - started, played };
+    return { value, transfer: motionBuffers(played) };
+  } finally {
+    playedClip.free();
+  }
+}
+
 function loadDatabase(codec: CodecModule, bytes: Uint8Array): { info: PrimitiveDatabaseInfo; bytes: Uint8Array } {
   const info = JSON.parse(codec.loadPrimitiveDatabase(bytes)) as PrimitiveDatabaseInfo;
   primitiveDatabase = { info, bytes: bytes.slice() };
@@ -216,14 +275,18 @@ function parseClip(codec: CodecModule, source: ClipSource): WasmClip {
 }
 
 function toMotion(clip: WasmClip, withRig: boolean): SkeletonMotion {
-  const rig = withRig
+  // One forward-kinematics pass gives both the world positions and the bones' rotations.
+  const bones = withRig ? clip.boneData() : undefined;
+  const rig = bones
     ? {
         restOffsetsCm: clip.restOffsetsCm(),
         localPositionsCm: clip.localPositionsCm(),
-        localRotations: clip.localRotations(),
+        localRotations: bones.takeLocalRotations(),
         translatingJoints: clip.translatingJoints(),
       }
     : undefined;
+  const positionsCm = bones?.takePositionsCm() ?? clip.positionsCm();
+  bones?.free();
   return {
     rig,
     info: clipInfo(clip),
@@ -232,7 +295,7 @@ function toMotion(clip: WasmClip, withRig: boolean): SkeletonMotion {
     frameCount: clip.frameCount,
     jointCount: clip.jointCount,
     frameRate: clip.frameRate,
-    positionsCm: clip.positionsCm(),
+    positionsCm,
   };
 }
 

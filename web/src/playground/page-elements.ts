@@ -75,6 +75,11 @@ export function playgroundElements(root: Document) {
       errCr: byTestId<HTMLElement>(root, 'plot-err-cr'),
       jointError: byTestId<HTMLElement>(root, 'plot-joint-error'),
     },
+    allocation: {
+      grouping: byTestId<HTMLSelectElement>(root, 'allocation-grouping'),
+      plot: byTestId<HTMLElement>(root, 'plot-allocation'),
+      note: byTestId<HTMLElement>(root, 'allocation-note'),
+    },
     streamingAvailability: byTestId<HTMLElement>(root, 'streaming-availability'),
     crowd: {
       section: byTestId<HTMLDetailsElement>(root, 'crowd-section'),
@@ -84,6 +89,24 @@ export function playgroundElements(root: Document) {
       canvas: byTestId<HTMLCanvasElement>(root, 'crowd-canvas'),
       realTime: byTestId<HTMLElement>(root, 'crowd-realtime'),
       rows: root.querySelector<HTMLTableSectionElement>('[data-testid="crowd-table"] tbody')!,
+    },
+    streaming: {
+      section: byTestId<HTMLDetailsElement>(root, 'streaming-section'),
+      sourceKbps: byTestId<HTMLInputElement>(root, 'stream-source-kbps'),
+      window: byTestId<HTMLSelectElement>(root, 'stream-window'),
+      mode: byTestId<HTMLSelectElement>(root, 'stream-mode'),
+      linkKbps: byTestId<HTMLInputElement>(root, 'stream-link-kbps'),
+      linkReadout: byTestId<HTMLOutputElement>(root, 'stream-link-readout'),
+      loss: byTestId<HTMLInputElement>(root, 'stream-loss'),
+      latency: byTestId<HTMLInputElement>(root, 'stream-latency'),
+      jitter: byTestId<HTMLInputElement>(root, 'stream-jitter'),
+      startup: byTestId<HTMLInputElement>(root, 'stream-startup'),
+      seed: byTestId<HTMLInputElement>(root, 'stream-seed'),
+      start: byTestId<HTMLButtonElement>(root, 'stream-start'),
+      availability: byTestId<HTMLElement>(root, 'stream-availability'),
+      canvas: byTestId<HTMLCanvasElement>(root, 'stream-canvas'),
+      summary: byTestId<HTMLElement>(root, 'stream-summary'),
+      plot: byTestId<HTMLElement>(root, 'stream-plot'),
     },
   };
 }

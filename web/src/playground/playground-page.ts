@@ -14,6 +14,8 @@ import { ComparisonView, type ViewMode } from '../viewer/comparison-view.ts';
 import { characterToGlb } from '../viewer/gltf-export.ts';
 import { DEFAULT_HEAT_MAX_CM, heatLegendGradient } from '../viewer/heat-colors.ts';
 import type { RiggedMotion } from '../viewer/motion-animation.ts';
+import { EMBEDDED_CODEC } from '../codec/embedded-cuts.ts';
+import { AllocationPanel } from './allocation-plot.ts';
 import { BusyIndicator } from './busy-indicator.ts';
 import { CodecControls } from './codec-controls.ts';
 import { CrowdPanel } from './crowd-panel.ts';
@@ -28,10 +30,13 @@ import { PrimitiveDbPanel } from './primitive-db-panel.ts';
 import { ChartSlot, showCrVsKnob, showErrorVsCr, showJointErrors } from './rd-plots.ts';
 import { runSweep } from './rd-sweep.ts';
 import { readShareState, shareUrl } from './share-url.ts';
+import { STREAMING_BINDINGS, StreamingPanel } from './streaming-panel.ts';
 import { exposeTestHook } from './test-hook.ts';
 import { TimelineControls } from './timeline-controls.ts';
 
 const DEFAULT_CODEC = 'wavelet';
+/** A knob shown as a cut of one encode is encoded directly once it rests this long. */
+const REST_BEFORE_DIRECT_ENCODE_MS = 200;
 /** Bindings the crowd view needs (the SPIHT codec work adds them). */
 const CROWD_BINDINGS = ['crowdBudgets', 'truncateStream'];
 
@@ -50,6 +55,12 @@ export function startPlayground(root: Document): void {
   const latency = new LatencyMeter();
   /** Request → decoded motion back from the worker: the codec's share of `latency`. */
   const roundTrip = new LatencyMeter();
+  /** Slider → the direct encode's picture, where `latency` ended at a cut of one encode (spiht). */
+  const exactLatency = new LatencyMeter();
+  /** Bumped per knob position: a slower direct encode never replaces a newer picture. */
+  let pictureGeneration = 0;
+  /** Pending direct encode of the knob position last shown as a cut. */
+  let refineTimer: ReturnType<typeof setTimeout> | undefined;
   const measured = new MeasuredPoints();
   const charts = {
     crKnob: new ChartSlot(ui.plots.crKnob),
@@ -108,6 +119,8 @@ export function startPlayground(root: Document): void {
   };
 
   const crowd = new CrowdPanel(ui.crowd, client, asRigged, showError);
+  const allocation = new AllocationPanel(ui.allocation, client);
+  const streaming = new StreamingPanel(ui.streaming, client, asRigged, showError);
   const primitiveDb = new PrimitiveDbPanel(ui.codecNotice, client, () => libraryIndex, () => {
     if (controls) void evaluate(controls.current(), performance.now()).catch(showError);
   });
@@ -152,10 +165,12 @@ export function startPlayground(root: Document): void {
     measured.clear();
     latency.reset();
     roundTrip.reset();
+    exactLatency.reset();
     const fps = clip.fps ?? motion.frameRate;
     const rigged = asRigged(motion);
     view.setMotions(rigged, rigged, fps);
     crowd.setClip({ key, motion: rigged, fps }, crowdAvailable());
+    streaming.setClip({ key, motion: rigged, fps }, STREAMING_BINDINGS.every((name) => optionalExports.includes(name)));
     timeline.reset();
     setStatus(describeMotion(motion, fps));
     ui.sweep.start.disabled = codecs.length === 0;
@@ -176,27 +191,67 @@ export function startPlayground(root: Document): void {
       return;
     }
     const knobValue = params[current.knob];
+    const generation = ++pictureGeneration;
+    clearTimeout(refineTimer);
     const started = performance.now();
-    const picture = busy.track(
+    const { decoded, stream, cut } = await busy.track(
       `Encoding with ${current.name}…`,
-      client.call({ kind: 'decode', clipKey: key, codec: current.name, params, rig: true }, 'preview'),
+      client.call({ kind: 'decode', clipKey: key, codec: current.name, params, rig: true, embeddedCut: true }, 'preview'),
     );
-    const figures = client.call({ kind: 'measure', clipKey: key, codec: current.name, params }, 'report');
-    figures.catch(() => undefined); // awaited below unless the picture is already stale
-    const { decoded, stream } = await picture;
     if (key !== loaded?.key || current !== codec) return;
+    // The figures of the picture on screen: the worker measures the stream it just decoded.
+    const figures = client.call({ kind: 'measure', clipKey: key, codec: current.name, params, ofPicture: true }, 'report');
+    figures.catch(() => undefined); // awaited below unless the picture is already stale
     const codecMs = performance.now() - started;
     if (inputAt !== undefined) roundTrip.record(codecMs);
     const shownAt = await view.replaceDecoded(asRigged(decoded));
     if (inputAt !== undefined) latency.record(shownAt - inputAt);
-    last = { stream, codec: current.name, knob: current.knob, knobValue };
-    clearError();
-    for (const button of [ui.exports.bvh, ui.exports.gltf, ui.exports.stream]) button.disabled = false;
-    setStatus(`${describeMotion(decoded, view.fps, loaded.name)} · ${current.name} ${current.knob}=${knobValue} decoded in ${Math.round(codecMs)} ms`);
-
+    const describe = `${describeMotion(decoded, view.fps, loaded.name)} · ${current.name} ${current.knob}=${knobValue}`;
+    if (cut) {
+      // A cut of one encode (spiht) while the knob moves; the direct encode once it rests.
+      setStatus(`${describe}: cut of one encode shown after ${Math.round(codecMs)} ms; the direct encode follows when the knob rests`);
+      refineTimer = setTimeout(() => {
+        const refined = { key, codec: current, params, knobValue, generation, inputAt, cutMs: codecMs, describe };
+        void encodeDirectly(refined).catch(showError);
+      }, REST_BEFORE_DIRECT_ENCODE_MS);
+    } else {
+      setStatus(`${describe} decoded in ${Math.round(codecMs)} ms`);
+    }
     const report = await figures;
     if (key !== loaded?.key || current !== codec) return;
     showFigures(report);
+    if (!cut) keepResult(current, knobValue, stream, report);
+  }
+
+  /** The direct encode of a knob position first shown as a cut: picture, figures, exports. */
+  async function encodeDirectly(at: {
+    key: string;
+    codec: CodecDescription;
+    params: CodecParams;
+    knobValue: number | string;
+    generation: number;
+    inputAt: number | undefined;
+    cutMs: number;
+    describe: string;
+  }): Promise<void> {
+    const current = at.codec;
+    const result = await busy.track(
+      `Encoding with ${current.name}…`,
+      client.call({ kind: 'evaluate', clipKey: at.key, codec: current.name, params: at.params, rig: true }, 'report'),
+    );
+    if (at.key !== loaded?.key || current !== codec || at.generation !== pictureGeneration) return;
+    const shownAt = await view.replaceDecoded(asRigged(result.decoded));
+    if (at.inputAt !== undefined) exactLatency.record(shownAt - at.inputAt);
+    setStatus(`${at.describe} encoded directly (its cut of one encode was on screen after ${Math.round(at.cutMs)} ms)`);
+    showFigures(result.report);
+    keepResult(current, at.knobValue, result.stream, result.report);
+  }
+
+  /** A knob position's final result: exports, share link, plots, bit allocation. */
+  function keepResult(current: CodecDescription, knobValue: number | string, stream: Uint8Array, report: EvaluationReport): void {
+    last = { stream, codec: current.name, knob: current.knob, knobValue };
+    clearError();
+    for (const button of [ui.exports.bvh, ui.exports.gltf, ui.exports.stream]) button.disabled = false;
     updateShareLink();
     measured.addReport(current.name, current.knob, Number(knobValue), report);
     showPlots();
@@ -208,6 +263,8 @@ export function startPlayground(root: Document): void {
         maxCm: Number(j.pos_err_max_cm),
       })),
     );
+    if (current.name === EMBEDDED_CODEC) void allocation.show(stream, `${current.name} ${current.knob}=${knobValue}`).catch(showError);
+    else allocation.clear(`The bit allocation is read from spiht streams; ${current.name} is not one.`);
   }
 
   function showFigures(report: EvaluationReport): void {
@@ -237,6 +294,7 @@ export function startPlayground(root: Document): void {
     codec = next;
     latency.reset();
     roundTrip.reset();
+    exactLatency.reset();
     ui.codecSelect.value = next.name;
     ui.codecDescription.textContent = next.description;
     controls?.dispose();
@@ -363,7 +421,10 @@ export function startPlayground(root: Document): void {
   });
   ui.sweep.start.addEventListener('click', () => void runRdSweep().catch(showError));
   ui.sweep.cancel.addEventListener('click', () => sweepAbort?.abort());
-  window.addEventListener('resize', () => Object.values(charts).forEach((c) => c.resize()));
+  window.addEventListener('resize', () => {
+    Object.values(charts).forEach((c) => c.resize());
+    allocation.resize();
+  });
   watchDropZone(ui.dropZone, ui.fileInput, (files) => {
     const { clips, problems } = droppedClips(files, metadata);
     showFileProblems(problems);
@@ -429,7 +490,7 @@ export function startPlayground(root: Document): void {
     .then(restoreSharedState)
     .catch(showError);
 
-  exposeTestHook(view, latency, roundTrip);
+  exposeTestHook(view, latency, roundTrip, exactLatency);
 }
 
 function asRigged(motion: SkeletonMotion): RiggedMotion {

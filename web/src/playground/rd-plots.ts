@@ -7,8 +7,8 @@ import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
 import type { CodecSweep } from './rd-sweep.ts';
 
-const SERIES_COLORS = ['#f08a3c', '#5b8def', '#5fd38d', '#d46fe0', '#e6d15a', '#ff6b6b'];
-const AXIS_STYLE = { stroke: '#9aa3b2', grid: { stroke: '#2b2f38' }, ticks: { stroke: '#2b2f38' } };
+export const SERIES_COLORS = ['#f08a3c', '#5b8def', '#5fd38d', '#d46fe0', '#e6d15a', '#ff6b6b'];
+export const AXIS_STYLE = { stroke: '#9aa3b2', grid: { stroke: '#2b2f38' }, ticks: { stroke: '#2b2f38' } };
 
 export interface JointErrorBar {
   joint: string;
@@ -83,30 +83,35 @@ export function showErrorVsCr(slot: ChartSlot, sweeps: readonly CodecSweep[]): v
   );
 }
 
+/** Bars drawn at x = 0, 1, 2, …, one per label. */
+export const barPaths = (): uPlot.Series.PathBuilder | undefined => uPlot.paths.bars?.({ size: [0.7, 40] });
+
+/** An x axis naming each bar (labels rotated to fit many joints). */
+export function labelledBarAxis(labels: readonly string[]): uPlot.Axis {
+  return {
+    ...AXIS_STYLE,
+    splits: () => labels.map((_, i) => i),
+    values: (_u, ticks) => ticks.map((t) => labels[t] ?? ''),
+    rotate: -90,
+    size: 80,
+    gap: 2,
+    font: '10px system-ui',
+  };
+}
+
 /** Mean and max position error of each joint. */
 export function showJointErrors(slot: ChartSlot, bars: readonly JointErrorBar[]): void {
   const index = bars.map((_, i) => i);
-  const barPaths = uPlot.paths.bars?.({ size: [0.7, 40] });
+  const paths = barPaths();
   slot.replace(
     {
       title: 'Per-joint position error',
       scales: { x: { time: false } },
-      axes: [
-        {
-          ...AXIS_STYLE,
-          splits: () => index,
-          values: (_u, ticks) => ticks.map((t) => bars[t]?.joint ?? ''),
-          rotate: -90,
-          size: 80,
-          gap: 2,
-          font: '10px system-ui',
-        },
-        { ...AXIS_STYLE, label: 'cm' },
-      ],
+      axes: [labelledBarAxis(bars.map((b) => b.joint)), { ...AXIS_STYLE, label: 'cm' }],
       series: [
         { label: 'joint', value: (_u, v) => bars[v]?.joint ?? '' },
-        { label: 'max', fill: '#f08a3c55', stroke: '#f08a3c', paths: barPaths },
-        { label: 'mean', fill: '#5b8defcc', stroke: '#5b8def', paths: barPaths },
+        { label: 'max', fill: '#f08a3c55', stroke: '#f08a3c', paths },
+        { label: 'mean', fill: '#5b8defcc', stroke: '#5b8def', paths },
       ],
     },
     [index, bars.map((b) => b.maxCm), bars.map((b) => b.meanCm)],

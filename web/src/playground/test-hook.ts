@@ -21,6 +21,8 @@ export interface PlaygroundTestHook {
   latency(): LatencySummary | undefined;
   /** The worker round trip inside each latency sample (request → decoded motion back). */
   roundTrip(): LatencySummary | undefined;
+  /** Slider → the direct encode's picture, for knob positions first shown as a cut (spiht). */
+  exactLatency(): LatencySummary | undefined;
 }
 
 declare global {
@@ -29,12 +31,13 @@ declare global {
   }
 }
 
-export function exposeTestHook(view: ComparisonView, latency: LatencyMeter, roundTrip: LatencyMeter): void {
+export function exposeTestHook(view: ComparisonView, latency: LatencyMeter, roundTrip: LatencyMeter, exactLatency: LatencyMeter): void {
   if (!import.meta.env.DEV) return;
   window.__playground = {
     clockFrame: () => view.currentFrame(),
     latency: () => latency.summary(),
     roundTrip: () => roundTrip.summary(),
+    exactLatency: () => exactLatency.summary(),
     characters: () =>
       (['original', 'decoded'] as const).flatMap((role) => {
         const character = view[role];

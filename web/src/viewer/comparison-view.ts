@@ -35,6 +35,8 @@ export class ComparisonView {
   private centre = new THREE.Vector3();
   private errors = new Float32Array(0);
   private animationHandle = 0;
+  /** Waiting for the end of the next render (see `replaceDecoded`). */
+  private readonly afterNextRender: ((renderedAt: number) => void)[] = [];
 
   constructor(canvas: HTMLCanvasElement) {
     this.stage = new Stage(canvas, { gridCm: 2000, gridDivisions: 40, farCm: 50000 });
@@ -67,14 +69,13 @@ export class ComparisonView {
   }
 
   /**
-   * Swap in a newly decoded motion, keeping camera, clock and frame, and draw it at once
-   * rather than at the next animation frame. Resolves at the start of the next display frame,
-   * the one that presents the new picture (for slider-to-picture latency).
+   * Swap in a newly decoded motion, keeping camera, clock and frame. Resolves with the time
+   * the first render showing it ends (for slider-to-picture latency): the next animation
+   * frame's, so the new motion costs no extra render outside the display's frames.
    */
   replaceDecoded(decoded: RiggedMotion): Promise<number> {
     this.decoded?.setMotion(decoded);
-    this.draw();
-    return new Promise((resolve) => requestAnimationFrame(() => resolve(performance.now())));
+    return new Promise((resolve) => this.afterNextRender.push(resolve));
   }
 
   setMode(mode: ViewMode): void {
@@ -119,6 +120,8 @@ export class ComparisonView {
   private readonly tick = (): void => {
     this.animationHandle = requestAnimationFrame(this.tick);
     this.draw();
+    const rendered = performance.now();
+    for (const resolve of this.afterNextRender.splice(0)) resolve(rendered);
   };
 
   private draw(): void {

@@ -23,6 +23,7 @@ pub mod feedback;
 pub mod layout;
 pub mod segment;
 pub mod set_partitioning;
+pub mod spent;
 pub mod truncate;
 
 use super::params::{ParamKind, ParamSpec, Params};
@@ -202,6 +203,20 @@ fn layout_from_params(params: &Params) -> Result<Layout> {
     })
 }
 
+/// A segment is a window plus a tail of under half a window (see [`segment_spans`]); a
+/// longer one is corruption, refused before it is decoded.
+pub fn check_segment_frames(layout: &Layout, frame_count: usize) -> Result<()> {
+    if frame_count >= layout.window + layout.window / 2 {
+        return Err(Error::Corrupt {
+            what: format!(
+                "segment of {frame_count} frames in a stream of {}-frame windows",
+                layout.window
+            ),
+        });
+    }
+    Ok(())
+}
+
 struct SpihtDecoder {
     layout: Layout,
     factors: ChannelFactors,
@@ -216,15 +231,7 @@ impl SegmentDecoder for SpihtDecoder {
         frame_count: usize,
         payload: &[u8],
     ) -> Result<Vec<f32>> {
-        // A window plus a tail of under half a window (see [`segment_spans`]).
-        if frame_count >= self.layout.window + self.layout.window / 2 {
-            return Err(Error::Corrupt {
-                what: format!(
-                    "segment of {frame_count} frames in a stream of {}-frame windows",
-                    self.layout.window
-                ),
-            });
-        }
+        check_segment_frames(&self.layout, frame_count)?;
         let channels = self.rotation.len();
         let decoded = segment::decode_segment(payload, frame_count, &self.layout, &self.factors);
         let mut samples = vec![0f32; frame_count * channels];

@@ -16,7 +16,7 @@ use super::allocation::{energy_level, ChannelFactors, Factor, ENERGY_BITS};
 use super::bits::{BitReader, BitWriter};
 use super::boost::Boosts;
 use super::layout::{Allocation, Layout};
-use super::set_partitioning::{self, TreeShape};
+use super::set_partitioning::{self, BitTally, TreeShape};
 use crate::codec::slice_layout::SliceLayout;
 use crate::transform;
 
@@ -180,27 +180,61 @@ pub fn decode_segment(
     layout: &Layout,
     factors: &ChannelFactors,
 ) -> Vec<Vec<f64>> {
+    decode_segment_tallied(payload, frames, layout, factors, &mut ())
+}
+
+/// Charges one channel's own SPIHT stream (tree 0 of a `proportional` decode) to channel c.
+struct ChannelTally<'a, T: BitTally> {
+    inner: &'a mut T,
+    channel: usize,
+}
+
+impl<T: BitTally> BitTally for ChannelTally<'_, T> {
+    fn start(&mut self, position: usize) {
+        self.inner.start(position);
+    }
+
+    fn charge(&mut self, tree: Option<usize>, position: usize) {
+        self.inner.charge(tree.map(|_| self.channel), position);
+    }
+}
+
+/// [`decode_segment`], reporting to `tally` which channel every payload bit it reads codes
+/// (the segment header counts as shared, `None`); bits it never reads are not charged.
+pub fn decode_segment_tallied<T: BitTally>(
+    payload: &[u8],
+    frames: usize,
+    layout: &Layout,
+    factors: &ChannelFactors,
+    tally: &mut T,
+) -> Vec<Vec<f64>> {
     let channels = factors.channel_count();
     let slice = SliceLayout::new(frames);
     let shape = TreeShape { len: slice.padded, approx: slice.approx };
     let Some((header, start)) = read_header(payload, layout, factors) else {
         return vec![vec![0.0; frames]; channels];
     };
+    tally.start(0);
+    tally.charge(None, start);
     let w = weights(layout, factors, &header);
     let available = payload.len() * 8;
     let quantised = match layout.allocation {
         Allocation::Weighted => {
             let mut reader = BitReader::window(payload, start, available);
-            set_partitioning::decode(channels, shape, &mut reader)
+            set_partitioning::decode_tallied(channels, shape, &mut reader, tally)
         }
         Allocation::Proportional => {
             let mut offset = start;
             channel_bits(&w.scores, available.saturating_sub(start))
                 .into_iter()
-                .map(|bits| {
+                .enumerate()
+                .map(|(channel, bits)| {
                     let mut reader = BitReader::window(payload, offset, bits);
                     offset += bits;
-                    set_partitioning::decode(1, shape, &mut reader).pop().unwrap_or_default()
+                    let mut own = ChannelTally { inner: &mut *tally, channel };
+                    set_partitioning::decode_tallied(1, shape, &mut reader, &mut own)
+                        .pop()
+                        .unwrap_or_default()
                 })
                 .collect()
         }

@@ -271,9 +271,40 @@ pub fn encode(trees: &[Vec<i64>], shape: TreeShape, out: &mut BitWriter) -> bool
 /// Decodes what [`encode`] wrote for `tree_count` trees of `shape`, from as many bits as
 /// `input` holds. Returns the reconstructed coefficients (integer units), tree after tree.
 pub fn decode(tree_count: usize, shape: TreeShape, input: &mut BitReader) -> Vec<Vec<f64>> {
+    decode_tallied(tree_count, shape, input, &mut ())
+}
+
+/// Told where the decoder's reader stands after each step, and which tree (channel) the bits
+/// of that step describe (`None`: the plane header, channel-group sets and a last step the
+/// input cut short). Lets [`super::spent`] count the bits every channel actually received.
+pub trait BitTally {
+    /// A reader starts at `position`; bits before it belong to no step of this decode.
+    fn start(&mut self, position: usize);
+    /// The bits from the previous position to `position` describe `tree`.
+    fn charge(&mut self, tree: Option<usize>, position: usize);
+}
+
+/// No tally: [`decode`]'s calls compile away.
+impl BitTally for () {
+    #[inline(always)]
+    fn start(&mut self, _position: usize) {}
+    #[inline(always)]
+    fn charge(&mut self, _tree: Option<usize>, _position: usize) {}
+}
+
+/// [`decode`], reporting every step's bits to `tally`.
+pub fn decode_tallied<T: BitTally>(
+    tree_count: usize,
+    shape: TreeShape,
+    input: &mut BitReader,
+    tally: &mut T,
+) -> Vec<Vec<f64>> {
     let per_tree = shape.nodes();
     let mut out = vec![vec![0.0; shape.len]; tree_count];
-    let top = match input.get_bits(PLANE_BITS) {
+    tally.start(input.position());
+    let top = input.get_bits(PLANE_BITS);
+    tally.charge(None, input.position());
+    let top = match top {
         Some(0) | None => return out,
         Some(v) => (v - 1) as u32,
     };
@@ -290,14 +321,18 @@ pub fn decode(tree_count: usize, shape: TreeShape, input: &mut BitReader) -> Vec
         let refine_count = points.lsp.len();
         let mut still = Vec::with_capacity(lip.len());
         for &node in &lip {
-            match input.get() {
-                None => break 'planes,
-                Some(true) => {
-                    if !points.significant(node as usize, plane, input) {
-                        break 'planes;
-                    }
+            let bit = input.get();
+            let complete = match bit {
+                None => false,
+                Some(true) => points.significant(node as usize, plane, input),
+                Some(false) => {
+                    still.push(node);
+                    true
                 }
-                Some(false) => still.push(node),
+            };
+            tally.charge(Some(node as usize / per_tree), input.position());
+            if !complete {
+                break 'planes;
             }
         }
         lip = still;
@@ -350,6 +385,7 @@ pub fn decode(tree_count: usize, shape: TreeShape, input: &mut BitReader) -> Vec
                 },
                 SetKind::Removed => {}
             }
+            tally.charge((kind != SetKind::Group).then_some(t), input.position());
             k += 1;
         }
         lis.retain(|e| e.kind != SetKind::Removed);
@@ -362,8 +398,10 @@ pub fn decode(tree_count: usize, shape: TreeShape, input: &mut BitReader) -> Vec
                     points.known_plane[node] = plane;
                 }
             }
+            tally.charge(Some(node / per_tree), input.position());
         }
     }
+    tally.charge(None, input.position());
     for &node in &points.lsp {
         let node = node as usize;
         let (t, local) = split(node, per_tree);

@@ -17,20 +17,7 @@ use crate::error::{Error, Result};
 /// `bytes` (a complete `spiht` stream) cut to `target`.
 pub fn truncate_stream(bytes: &[u8], target: RateTarget) -> Result<Vec<u8>> {
     let container = read_container(bytes)?;
-    if container.header.codec != NAME {
-        return Err(Error::Unsupported {
-            what: format!(
-                "truncating a `{}` stream (only `{NAME}` streams are embedded)",
-                container.header.codec
-            ),
-        });
-    }
-    let layout = Layout::from_bytes(&container.header.params)?;
-    let skeleton = read_skeleton(&container.skeleton)?;
-    if skeleton.channel_count() != container.header.channel_count as usize {
-        return Err(Error::Corrupt { what: "header and skeleton disagree on channels".into() });
-    }
-    let factors = ChannelFactors::new(&skeleton, &layout.scores);
+    let (layout, factors) = cut_settings(&container)?;
     let spans: Vec<(u32, u32)> =
         container.segments.iter().map(|s| (s.first_frame, s.frame_count)).collect();
     let budgets = segment_budgets(target, &container.header, &container.skeleton, &spans)?;
@@ -45,4 +32,38 @@ pub fn truncate_stream(bytes: &[u8], target: RateTarget) -> Result<Vec<u8>> {
         })
         .collect();
     Ok(write_container(&Container { segments, ..container }))
+}
+
+/// Segment `index`'s payload of `bytes` (a complete `spiht` stream) cut to at most `budget`
+/// bytes the way [`truncate_stream`] cuts it: a packet a sender shortens to fit a link.
+/// Decode it with [`crate::codec::stream::StreamDecoder::decode_cut_segment`].
+pub fn truncate_stream_segment(bytes: &[u8], index: usize, budget: usize) -> Result<Vec<u8>> {
+    let container = read_container(bytes)?;
+    let (layout, factors) = cut_settings(&container)?;
+    let segment = container.segments.get(index).ok_or_else(|| {
+        Error::parameter(
+            "segment",
+            format!("segment {index} does not exist (the stream has {})", container.segments.len()),
+        )
+    })?;
+    Ok(truncate_segment(&segment.payload, budget, &layout, &factors))
+}
+
+/// The layout and channel factors a `spiht` container's payloads are cut with.
+fn cut_settings(container: &Container) -> Result<(Layout, ChannelFactors)> {
+    if container.header.codec != NAME {
+        return Err(Error::Unsupported {
+            what: format!(
+                "truncating a `{}` stream (only `{NAME}` streams are embedded)",
+                container.header.codec
+            ),
+        });
+    }
+    let layout = Layout::from_bytes(&container.header.params)?;
+    let skeleton = read_skeleton(&container.skeleton)?;
+    if skeleton.channel_count() != container.header.channel_count as usize {
+        return Err(Error::Corrupt { what: "header and skeleton disagree on channels".into() });
+    }
+    let factors = ChannelFactors::new(&skeleton, &layout.scores);
+    Ok((layout, factors))
 }
