@@ -11,11 +11,15 @@
  * drag's last input to the direct encode's picture, which follows 200 ms after the knob rests.
  * The browser's frame interval (`renderFrameIntervalMs`, SwiftShader on the CPU here) bounds
  * every latency from below: a picture waits for the next frame and then renders in it.
+ * `primitives` gets the thesis database (02_02 + 61_04) built by the release CLI and loaded
+ * through the page's database file input.
  *
  *   npm run bench:playground            # prints one JSON object
  *   MOVES=20 npm run bench:playground   # more knob moves per codec
  */
-import { readFileSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdtempSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from '@playwright/test';
@@ -79,10 +83,25 @@ async function crowdRealTime(page) {
   };
 }
 
+/**
+ * The thesis's primitive database (trained on 02_02 + 61_04) built by the CLI into a
+ * temporary file, for the `primitives` codec; undefined when the CLI is not built.
+ */
+function primitiveDatabaseFile() {
+  const cli = path.join(repoRoot, 'wasm', 'target', 'release', 'mocap-codec');
+  if (!existsSync(cli)) return undefined;
+  const file = path.join(mkdtempSync(path.join(tmpdir(), 'playground-bench-')), 'thesis.mpdb');
+  const train = ['asf-amc/02/02_02.amc', 'asf-amc/61/61_04.amc'].map((c) => path.join(dataDir, c));
+  const metadata = path.join(repoRoot, 'public', 'cmu-clip-metadata.json');
+  execFileSync(cli, ['db', 'build', '--train', ...train, '--clip-metadata', metadata, '-o', file]);
+  return file;
+}
+
 /** Codec-only time in Node for the same clip and knob values: encode + decode (the baseline). */
-async function nodeBaseline(asf, amc, codec, params) {
+async function nodeBaseline(asf, amc, codec, params, databaseFile) {
   const wasm = await import(path.join(repoRoot, 'wasm', 'pkg', 'mocap_codec.js'));
   wasm.initSync({ module: readFileSync(path.join(repoRoot, 'wasm', 'pkg', 'mocap_codec_bg.wasm')) });
+  if (codec === 'primitives') wasm.loadPrimitiveDatabase(readFileSync(databaseFile));
   const clip = wasm.Clip.fromAsfAmc('long', asf, amc, FPS);
   const times = [];
   for (const p of params) {
@@ -134,6 +153,7 @@ function median(values) {
 async function main() {
   const asf = readFileSync(path.join(dataDir, 'asf-amc/01/01.asf'), 'utf8');
   const { text: amc, sourceFrames } = lengthenAmc(readFileSync(path.join(dataDir, 'asf-amc/01/01_04.amc'), 'utf8'), TARGET_FRAMES);
+  const databaseFile = primitiveDatabaseFile();
   const { server, url } = await startServer();
   const browser = await chromium.launch({
     executablePath: '/usr/bin/chromium',
@@ -175,9 +195,12 @@ async function main() {
     for (const codec of codecs) {
       await page.getByTestId('codec-select').selectOption(codec);
       if (await page.getByTestId('primitive-db-build').isVisible()) {
-        // The primitives codec waits for a database the page trains or loads on request.
-        results[codec] = { skipped: (await page.getByTestId('primitive-db-status').textContent()) || 'no primitive database' };
-        continue;
+        // The primitives codec waits for a database: load the one the CLI built, as a user would.
+        if (databaseFile === undefined) {
+          results[codec] = { skipped: 'no primitive database: build the CLI (npm test or cargo build --release) first' };
+          continue;
+        }
+        await page.getByTestId('primitive-db-file').setInputFiles(databaseFile);
       }
       const usable = await page
         .getByTestId('status')
@@ -228,7 +251,7 @@ async function main() {
         return { single, workerRoundTrip, dragLastMs: after.lastMs, knobs, exact };
       }, MOVES);
       const knobName = await page.locator('#knob-label').textContent();
-      const baselineMs = await nodeBaseline(asf, amc, codec, run.knobs.map((k) => ({ [knobName]: k })));
+      const baselineMs = await nodeBaseline(asf, amc, codec, run.knobs.map((k) => ({ [knobName]: k })), databaseFile);
       results[codec] = {
         knob: knobName,
         moves: run.single.count,
