@@ -193,7 +193,7 @@ const scaling = await step('scaling', async () => {
 for (const note of scaling?.notes ?? []) notes.push(`scaling: ${note}`);
 for (const [flavour, simd] of [['', false], ['simd', true]]) {
   const pkgDir = path.join(wasmDir, 'pkg', flavour);
-  speed.push(...speedRows(await step(`wasm-node${simd ? '-simd' : ''}`, () => wasmNodeSpeed({ pkgDir, dataDir })), 'wasm-node', simd));
+  speed.push(...speedRows(await step(`wasm-node${simd ? '-simd' : ''}`, () => wasmNodeSpeed({ pkgDir, dataDir, databaseFile: db?.file })), 'wasm-node', simd));
 }
 let chromiumAgent = null;
 await step('chromium', async () => {

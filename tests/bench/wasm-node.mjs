@@ -1,7 +1,7 @@
 /**
  * WASM speed in Node: instantiates a wasm-bindgen build (wasm/pkg or the SIMD flavour) with
  * `initSync` and runs the measurement shared with the browser page (web/src/bench/wasm-speed.js).
- * Run alone: `node tests/bench/wasm-node.mjs [pkgDir]` prints JSON.
+ * Run alone: `[MOCAP_BENCH_DB=db.mpdb] node tests/bench/wasm-node.mjs [pkgDir]` prints JSON.
  */
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
@@ -10,7 +10,8 @@ import { SPEED_CLIPS, measureWasmSpeed } from '../../web/src/bench/wasm-speed.js
 
 const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 
-export async function wasmNodeSpeed({ pkgDir, dataDir, minMs = 300 }) {
+/** `databaseFile`: a primitive database for the `primitives` codec (skipped without one). */
+export async function wasmNodeSpeed({ pkgDir, dataDir, minMs = 300, databaseFile = undefined }) {
   const wasm = await import(pathToFileURL(path.join(pkgDir, 'mocap_codec.js')).href);
   wasm.initSync({ module: readFileSync(path.join(pkgDir, 'mocap_codec_bg.wasm')) });
   const clips = SPEED_CLIPS.map((c) => ({
@@ -19,11 +20,12 @@ export async function wasmNodeSpeed({ pkgDir, dataDir, minMs = 300 }) {
     asf: readFileSync(path.join(dataDir, c.asf), 'utf8'),
     amc: readFileSync(path.join(dataDir, c.amc), 'utf8'),
   }));
-  return measureWasmSpeed(wasm, clips, () => performance.now(), minMs);
+  const database = databaseFile === undefined ? undefined : readFileSync(databaseFile);
+  return measureWasmSpeed(wasm, clips, () => performance.now(), minMs, database);
 }
 
 if (process.argv[1] === fileURLToPath(import.meta.url)) {
   const pkgDir = path.resolve(process.argv[2] ?? path.join(repoRoot, 'wasm', 'pkg'));
   const dataDir = path.resolve(repoRoot, process.env.MOCAP_DATA_DIR || path.join('..', 'shared', 'mocap'));
-  console.log(JSON.stringify(await wasmNodeSpeed({ pkgDir, dataDir })));
+  console.log(JSON.stringify(await wasmNodeSpeed({ pkgDir, dataDir, databaseFile: process.env.MOCAP_BENCH_DB })));
 }

@@ -2,7 +2,7 @@
  * Drives web/bench.html in headless Chromium once per WASM flavour (plain and SIMD) and writes
  * what the page measured to `$BENCH_OUT_DIR/wasm-chromium-<flavour>.json`.
  */
-import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { expect, test } from '@playwright/test';
 
@@ -20,7 +20,12 @@ for (const flavour of FLAVOURS) {
     test.skip(!existsSync(flavour.pkg), `${flavour.pkg} not built`);
     const errors: string[] = [];
     page.on('pageerror', (e) => errors.push(e.message));
-    await page.goto(`/bench.html?pkg=${encodeURIComponent(`/@fs${flavour.pkg}`)}&ms=${measureMs}`);
+    // The primitive database run-bench.mjs built, if any (primitives is skipped without one),
+    // served to the page from the file wherever it is.
+    const databaseFile = process.env.MOCAP_BENCH_DB;
+    if (databaseFile) await page.route((url) => url.pathname === '/bench-primitives.mpdb', (route) => route.fulfill({ body: readFileSync(databaseFile) }));
+    const database = databaseFile ? '&db=/bench-primitives.mpdb' : '';
+    await page.goto(`/bench.html?pkg=${encodeURIComponent(`/@fs${flavour.pkg}`)}&ms=${measureMs}${database}`);
     const status = page.getByTestId('bench-status');
     await expect(status).not.toHaveText('Running…', { timeout: 540_000 });
     await expect(status).toHaveText('Done');

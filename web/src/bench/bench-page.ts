@@ -1,7 +1,8 @@
 /**
  * The in-browser speed page: loads a wasm-bindgen build of the codec (the default one, or the
  * SIMD flavour given by `?pkg=`), fetches the benchmark clips from the dev server's
- * `/mocap-data/` and prints the measurements as JSON for the bench driver to read.
+ * `/mocap-data/` (and the primitive database given by `?db=`, if any) and prints the
+ * measurements as JSON for the bench driver to read.
  */
 import { SPEED_CLIPS, measureWasmSpeed } from './wasm-speed.js';
 
@@ -11,6 +12,13 @@ async function fetchText(relative: string): Promise<string> {
   const response = await fetch(`/mocap-data/${relative}`);
   if (!response.ok) throw new Error(`${relative}: HTTP ${response.status}`);
   return response.text();
+}
+
+async function fetchDatabase(url: string | null): Promise<Uint8Array | undefined> {
+  if (url === null) return undefined;
+  const response = await fetch(url);
+  if (!response.ok) throw new Error(`primitive database ${url}: HTTP ${response.status}`);
+  return new Uint8Array(await response.arrayBuffer());
 }
 
 async function loadWasm(pkgUrl: string | null): Promise<WasmModule> {
@@ -27,7 +35,8 @@ async function run(): Promise<void> {
   const clips = await Promise.all(
     SPEED_CLIPS.map(async (c) => ({ name: c.name, fps: c.fps, asf: await fetchText(c.asf), amc: await fetchText(c.amc) })),
   );
-  const result = measureWasmSpeed(wasm, clips, () => performance.now(), Number(query.get('ms') ?? 300));
+  const database = await fetchDatabase(query.get('db'));
+  const result = measureWasmSpeed(wasm, clips, () => performance.now(), Number(query.get('ms') ?? 300), database);
   const output = { userAgent: navigator.userAgent, simd: WebAssembly.validate(SIMD_PROBE), ...result };
   document.querySelector('[data-testid="bench-result"]')!.textContent = JSON.stringify(output);
   document.querySelector('[data-testid="bench-status"]')!.textContent = 'Done';

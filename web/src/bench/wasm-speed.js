@@ -3,7 +3,8 @@
  * and headless Chromium (web/bench.html, driven by tests/bench/chromium/). Plain JavaScript so
  * Node 20 can import it without a TypeScript step.
  *
- * Every codec in `codecList()` encodes and decodes each clip with its default parameters. The
+ * Every codec in `codecList()` encodes and decodes each clip with its default parameters
+ * (`primitives` only when a primitive database is given; otherwise it is listed as skipped). The
  * reference, measured in the same run, is copying the clip's raw f32 samples (the native
  * criterion bench clones them), so `decode ÷ copy` survives a noisy machine.
  */
@@ -49,9 +50,11 @@ export function medianTimeUs(work, now, minMs) {
  * @param {BenchClip[]} clips
  * @param {() => number} now milliseconds (performance.now)
  * @param {number} minMs time spent per measurement
+ * @param {Uint8Array} [database] a primitive database file (`mocap-codec db build`) to load first
  * @returns {WasmSpeed}
  */
-export function measureWasmSpeed(wasm, clips, now, minMs = 300) {
+export function measureWasmSpeed(wasm, clips, now, minMs = 300, database = undefined) {
+  if (database !== undefined) wasm.loadPrimitiveDatabase(database);
   /** @type {{ name: string }[]} */
   const codecs = JSON.parse(wasm.codecList());
   /** @type {ClipTiming[]} */
