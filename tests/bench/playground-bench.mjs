@@ -9,6 +9,9 @@
  * For `spiht` the page shows each knob position as a cut of one encode (embedded-cuts.ts), so
  * its latency is below that baseline; `dragEndToDirectEncodePictureMs` is the time from the
  * drag's last input to the direct encode's picture, which follows 200 ms after the knob rests.
+ * `primitives` (~1 ms per frame) shows each knob position as a window of frames at the playhead
+ * spliced into its previous whole-clip decode (window-preview.ts), then the direct encode the
+ * same way: `picturesAreWindowPreviews` and its window lengths say so.
  * The browser's frame interval (`renderFrameIntervalMs`, SwiftShader on the CPU here) bounds
  * every latency from below: a picture waits for the next frame and then renders in it.
  * `primitives` gets the thesis database (02_02 + 61_04) built by the release CLI and loaded
@@ -241,14 +244,18 @@ async function main() {
         }
         await waitForSample(start + moves + 1);
         const after = hook.latency();
-        // spiht: a moving knob shows cuts of one encode; the direct encode follows once it rests.
+        // spiht: a moving knob shows cuts of one encode, primitives windows of frames; the direct
+        // encode follows once it rests.
+        const shownAs = document.querySelector('[data-testid=status]').textContent;
+        const windowFrames = /preview of frames (\d+)–(\d+)/.exec(shownAs);
         let exact;
-        if (hook.exactLatency !== undefined && document.querySelector('[data-testid=status]').textContent.includes('cut of one encode')) {
+        if (hook.exactLatency !== undefined && (shownAs.includes('cut of one encode') || windowFrames !== null)) {
           const given = performance.now() + 120_000;
           while ((hook.exactLatency()?.count ?? 0) < 1 && performance.now() < given) await new Promise((r) => setTimeout(r, 5));
           exact = hook.exactLatency();
         }
-        return { single, workerRoundTrip, dragLastMs: after.lastMs, knobs, exact };
+        const windowLength = windowFrames ? Number(windowFrames[2]) - Number(windowFrames[1]) + 1 : undefined;
+        return { single, workerRoundTrip, dragLastMs: after.lastMs, knobs, exact, windowLength };
       }, MOVES);
       const knobName = await page.locator('#knob-label').textContent();
       const baselineMs = await nodeBaseline(asf, amc, codec, run.knobs.map((k) => ({ [knobName]: k })), databaseFile);
@@ -262,7 +269,10 @@ async function main() {
         nodeEncodeDecodeMedianMs: round(baselineMs),
         ratioToNodeEncodeDecode: round(run.single.medianMs / baselineMs),
         under100ms: run.single.medianMs < 100,
-        ...(run.exact ? { picturesAreCutsOfOneEncode: true, dragEndToDirectEncodePictureMs: round(run.exact.lastMs) } : {}),
+        ...(run.exact && run.windowLength === undefined ? { picturesAreCutsOfOneEncode: true, dragEndToDirectEncodePictureMs: round(run.exact.lastMs) } : {}),
+        ...(run.exact && run.windowLength !== undefined
+          ? { picturesAreWindowPreviews: true, lastWindowFrames: run.windowLength, dragEndToDirectEncodePictureMs: round(run.exact.lastMs) }
+          : {}),
       };
       console.error(`${codec}: ${JSON.stringify(results[codec])}`);
     }

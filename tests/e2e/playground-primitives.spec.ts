@@ -1,7 +1,9 @@
 /**
  * The `primitives` codec in the playground: without a database it offers to build one; the
  * database trained in the browser on the thesis clips (02_02 + 61_04) makes the Et knob work
- * like any other codec's, and a database file loads through the file input.
+ * like any other codec's, and a database file loads through the file input. On a long clip
+ * the knob first shows a window of frames at the playhead (the whole clip takes seconds), then
+ * the whole clip's encode.
  */
 import { execFileSync } from 'node:child_process';
 import { mkdtempSync, rmSync } from 'node:fs';
@@ -34,6 +36,40 @@ test('builds the thesis database in the browser; the Et knob changes CR and erro
   const after = await figures(page);
   expect(after.mean).not.toBe(before.mean);
   // A larger Et lets each joint stray further: more compression, more error.
+  expect(parseFloat(after.cr)).toBeGreaterThan(parseFloat(before.cr));
+  expect(parseFloat(after.mean)).toBeGreaterThan(parseFloat(before.mean));
+  await expect(page.getByTestId('error-message')).toBeHidden();
+  expect(errors).toEqual([]);
+});
+
+test('on a long clip, a moving Et knob previews a window at the playhead, then the whole clip is encoded', async ({ page }) => {
+  test.setTimeout(180_000);
+  const errors = watchForErrors(page);
+  await page.goto('/');
+  await openLibraryClip(page, 'asf-amc/01/01_04.amc', 4298);
+  await page.getByTestId('codec-select').selectOption('primitives');
+  await page.getByTestId('primitive-db-build').click();
+  const status = page.getByTestId('status');
+  // The first Et is encoded whole (seconds for 4 298 frames), which measures the codec's speed.
+  await expect(status).toContainText(' primitives et=0.01 decoded in', { timeout: 120_000 });
+  await expect(page.getByTestId('figure-cr')).toHaveText(/^\d+(\.\d+)?:1$/);
+  const before = await figures(page);
+
+  await page.getByTestId('frame-scrubber').fill('2000'); // scrubbing pauses at that frame
+  await page.getByTestId('alpha-slider').fill('600');
+  const preview = /preview of frames (\d+)–(\d+) \(window only: [\d.]+:1, mean error .+; the figures below are the previous full encode's\) shown after \d+ ms; the full encode follows when the knob rests/;
+  await expect(status).toContainText(preview);
+  const [, first, last] = preview.exec((await status.textContent()) ?? '')!;
+  expect(Number(first)).toBeLessThanOrEqual(2000);
+  expect(Number(last)).toBeGreaterThanOrEqual(2000);
+  expect(Number(last)).toBeLessThan(4297); // a window, not the clip
+  // Until the full encode, the whole-clip figures are the previous encode's, marked stale.
+  await expect(page.getByTestId('figure-cr')).toHaveAttribute('data-stale', 'true');
+  expect((await figures(page)).cr).toBe(before.cr);
+
+  await expect(status).toContainText(`encoded directly (its preview of frames ${first}–${last} was on screen after`, { timeout: 120_000 });
+  await expect(page.getByTestId('figure-cr')).not.toHaveAttribute('data-stale', 'true');
+  const after = await figures(page);
   expect(parseFloat(after.cr)).toBeGreaterThan(parseFloat(before.cr));
   expect(parseFloat(after.mean)).toBeGreaterThan(parseFloat(before.mean));
   await expect(page.getByTestId('error-message')).toBeHidden();

@@ -626,3 +626,59 @@ impl WasmStreamDecoder {
         run().map_err(js_error)
     }
 }
+
+/// Sub-clips and splices, for the playground's window preview of slow encodes: while a knob
+/// moves it encodes only a window of the clip and shows that decode inside the previous one.
+#[wasm_bindgen(js_class = Clip)]
+impl WasmClip {
+    /// Frames `first_frame .. first_frame + frame_count` as a clip of their own (same name,
+    /// skeleton and frame rate). An empty or out-of-range window is an `InvalidParameter`.
+    pub fn slice(&self, first_frame: usize, frame_count: usize) -> Result<WasmClip, JsError> {
+        let run = || {
+            let motion = &self.clip.motion;
+            let end = window_end(motion.frame_count(), first_frame, frame_count)?;
+            let channels = motion.channels;
+            let data = motion.data[first_frame * channels..end * channels].to_vec();
+            let motion = model::Motion::new(motion.frame_rate, channels, data)?;
+            let (name, skeleton) = (self.clip.name.clone(), self.clip.skeleton.clone());
+            Ok(model::Clip { name, skeleton, motion })
+        };
+        run().map(|clip| WasmClip { clip }).map_err(js_error)
+    }
+
+    /// A copy of this clip whose frames from `first_frame` on are `window`'s frames (all of
+    /// them, on this clip's skeleton): a window's new decode inside a whole-clip motion.
+    #[wasm_bindgen(js_name = spliceFrames)]
+    pub fn splice_frames(
+        &self,
+        window: &WasmClip,
+        first_frame: usize,
+    ) -> Result<WasmClip, JsError> {
+        let run = || {
+            let (base, part) = (&self.clip.motion, &window.clip.motion);
+            if part.channels != base.channels {
+                return Err(Error::parameter(
+                    "window",
+                    format!("{} channels for a clip of {}", part.channels, base.channels),
+                ));
+            }
+            let end = window_end(base.frame_count(), first_frame, part.frame_count())?;
+            let mut clip = self.clip.clone();
+            clip.motion.data[first_frame * base.channels..end * base.channels]
+                .copy_from_slice(&part.data);
+            Ok(clip)
+        };
+        run().map(|clip| WasmClip { clip }).map_err(js_error)
+    }
+}
+
+/// End (exclusive) of a non-empty window of `count` frames from `first` inside `frames` frames.
+fn window_end(frames: usize, first: usize, count: usize) -> Result<usize, Error> {
+    match first.checked_add(count) {
+        Some(end) if count > 0 && end <= frames => Ok(end),
+        _ => Err(Error::parameter(
+            "frames",
+            format!("window of {count} frames from frame {first} does not fit a clip of {frames} frames"),
+        )),
+    }
+}

@@ -51,9 +51,20 @@ export type CodecRequestBody =
   /**
    * Encode + decode only, no error report: the fast path to a new picture while tuning. With
    * `embeddedCut`, a `spiht` picture may come from one cached encode cut to the knob's rate
-   * (`truncateStreamToParams`) instead of a direct encode; the answer says so in `cut`.
+   * (`truncateStreamToParams`) instead of a direct encode; the answer says so in `cut`. With
+   * `previewFrame` (the playhead), a codec too slow to encode the whole clip per knob position
+   * encodes only a window of frames there, spliced into the previous whole-clip decode
+   * (window-preview.ts); the answer says so in `window`.
    */
-  | { kind: 'decode'; clipKey: string; codec: string; params: CodecParams; rig?: boolean; embeddedCut?: boolean }
+  | {
+      kind: 'decode';
+      clipKey: string;
+      codec: string;
+      params: CodecParams;
+      rig?: boolean;
+      embeddedCut?: boolean;
+      previewFrame?: number;
+    }
   /** Where a `spiht` stream's bits went (`spihtBitAllocation`): spent bits per channel and joint. */
   | { kind: 'bitAllocation'; stream: Uint8Array }
   /**
@@ -92,7 +103,8 @@ export interface CodecAnswers {
   loadClip: SkeletonMotion;
   releaseClip: null;
   evaluate: { report: EvaluationReport; decoded: SkeletonMotion; stream: Uint8Array };
-  decode: { decoded: SkeletonMotion; stream: Uint8Array; cut?: boolean };
+  /** With `window`, `stream` is the window's stream and `decoded` the spliced whole clip. */
+  decode: { decoded: SkeletonMotion; stream: Uint8Array; cut?: boolean; window?: WindowFigures };
   bitAllocation: BitAllocation;
   measure: EvaluationReport;
   exportDecodedBvh: string;
@@ -119,6 +131,17 @@ export interface BitAllocation {
   unused_bits: number;
   channels: { name: string; joint: number; bits: number }[];
   joints: { name: string; joint: number; part: string; channels: number; bits: number }[];
+}
+
+/** A window preview's frames and its figures: of the window's own encode, not the whole clip's. */
+export interface WindowFigures {
+  firstFrame: number;
+  frameCount: number;
+  cr: number;
+  kbps: number;
+  errMeanCm: number;
+  errMaxCm: number;
+  encodeMs: number;
 }
 
 /** What `loadPrimitiveDatabase` reports about a database. */

@@ -24,14 +24,19 @@ import type { LinkSettings } from '../playground/link-simulation.ts';
 import { receiveOverLink } from './stream-over-link.ts';
 import { EmbeddedCuts } from './embedded-cuts.ts';
 import { DecodedFigures } from './decoded-figures.ts';
+import { decodeWindow, WindowPreviews } from './window-preview.ts';
 
 const clips = new Map<string, WasmClip>();
 /** The crowd's full-rate `spiht` stream per clip key and total rate; characters truncate it. */
 const crowdStreams = new Map<string, { totalKbps: number; stream: Uint8Array }>();
 /** The streaming view's source `spiht` stream per clip key, with the rate and window it has. */
 const streamingSources = new Map<string, { sourceKbps: number; window: number; stream: Uint8Array }>();
-/** The newest decoded clip per clip key, kept for export. */
+/** The newest whole-clip decode per clip key, kept for export (a window preview is not one). */
 const decodedClips = new Map<string, WasmClip>();
+/** The codec behind each entry of `decodedClips`: a window preview splices into its own codec's. */
+const decodedCodecs = new Map<string, string>();
+/** Encode speed per clip and codec, and the window previews it calls for (window-preview.ts). */
+const windowPreviews = new WindowPreviews();
 /** `spiht` knob values served as cuts of one encode per clip (see embedded-cuts.ts). */
 const embeddedCuts = new EmbeddedCuts();
 /** The stream behind each clip's newest `decode`, so its `measure` need not encode again. */
@@ -93,8 +98,10 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
       clips.set(request.clipKey, clip);
       decodedClips.get(request.clipKey)?.free();
       decodedClips.delete(request.clipKey);
+      decodedCodecs.delete(request.clipKey);
       embeddedCuts.release(request.clipKey);
       decodedFigures.release(request.clipKey);
+      windowPreviews.release(request.clipKey);
       const motion = toMotion(clip, request.rig === true);
       return { value: motion, transfer: motionBuffers(motion) };
     }
@@ -103,9 +110,11 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
         map.get(request.clipKey)?.free();
         map.delete(request.clipKey);
       }
+      decodedCodecs.delete(request.clipKey);
       crowdStreams.delete(request.clipKey);
       embeddedCuts.release(request.clipKey);
       decodedFigures.release(request.clipKey);
+      windowPreviews.release(request.clipKey);
       streamingSources.delete(request.clipKey);
       return { value: null };
     case 'crowd':
@@ -134,11 +143,28 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
     case 'decode': {
       const clip = loadedClip(request.clipKey);
       const cutStream = request.embeddedCut ? embeddedCuts.cut(codec, request.clipKey, clip, request.codec, request.params) : undefined;
+      const window =
+        cutStream === undefined && request.previewFrame !== undefined
+          ? windowPreviews.window(request.clipKey, request.codec, clip.frameCount, clip.frameRate, request.previewFrame)
+          : undefined;
+      if (window !== undefined) {
+        const previous = decodedCodecs.get(request.clipKey) === request.codec ? decodedClips.get(request.clipKey) : undefined;
+        const preview = decodeWindow(codec, clip, previous ?? clip, request.codec, request.params, window);
+        windowPreviews.noteEncode(request.clipKey, request.codec, window.frameCount, preview.figures.encodeMs);
+        try {
+          const decoded = toMotion(preview.spliced, request.rig === true);
+          const { stream, figures } = preview;
+          return { value: { decoded, stream, window: figures }, transfer: [...motionBuffers(decoded), stream.buffer] };
+        } finally {
+          preview.spliced.free();
+        }
+      }
       const started = performance.now();
       const stream = cutStream ?? codec.encodeClip(clip, request.codec, JSON.stringify(request.params));
       const encoded = performance.now();
+      if (cutStream === undefined) windowPreviews.noteEncode(request.clipKey, request.codec, clip.frameCount, encoded - started);
       const decodedClip = codec.decodeStream(stream);
-      keepDecoded(request.clipKey, decodedClip);
+      keepDecoded(request.clipKey, request.codec, decodedClip);
       decodedFigures.keep(request.clipKey, request.codec, request.params, stream, encoded - started, performance.now() - encoded);
       const decoded = toMotion(decodedClip, request.rig === true);
       return { value: { decoded, stream, cut: cutStream !== undefined }, transfer: [...motionBuffers(decoded), stream.buffer] };
@@ -158,8 +184,9 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
       const evaluation = codec.evaluateCodec(clip, request.codec, JSON.stringify(request.params));
       try {
         const report = JSON.parse(evaluation.report()) as EvaluationReport;
+        windowPreviews.noteEncode(request.clipKey, request.codec, report.frames, (report.encode_us_per_frame * report.frames) / 1000);
         const decodedClip = evaluation.decoded();
-        keepDecoded(request.clipKey, decodedClip);
+        keepDecoded(request.clipKey, request.codec, decodedClip);
         const decoded = toMotion(decodedClip, request.rig === true);
         const stream = evaluation.stream();
         return {
@@ -257,9 +284,10 @@ function buildDatabase(codec: CodecModule, training: ClipSource[]): { info: Prim
   }
 }
 
-function keepDecoded(clipKey: string, decoded: WasmClip): void {
+function keepDecoded(clipKey: string, codecName: string, decoded: WasmClip): void {
   decodedClips.get(clipKey)?.free();
   decodedClips.set(clipKey, decoded);
+  decodedCodecs.set(clipKey, codecName);
 }
 
 function loadedClip(clipKey: string): WasmClip {

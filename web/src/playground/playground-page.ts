@@ -35,7 +35,10 @@ import { exposeTestHook } from './test-hook.ts';
 import { TimelineControls } from './timeline-controls.ts';
 
 const DEFAULT_CODEC = 'wavelet';
-/** A knob shown as a cut of one encode is encoded directly once it rests this long. */
+/**
+ * A knob position shown as an approximation (a `spiht` cut of one encode, or a window preview
+ * of a slow codec) is encoded directly once the knob rests this long.
+ */
 const REST_BEFORE_DIRECT_ENCODE_MS = 200;
 /** Bindings the crowd view needs (the SPIHT codec work adds them). */
 const CROWD_BINDINGS = ['crowdBudgets', 'truncateStream'];
@@ -55,13 +58,15 @@ export function startPlayground(root: Document): void {
   const latency = new LatencyMeter();
   /** Request → decoded motion back from the worker: the codec's share of `latency`. */
   const roundTrip = new LatencyMeter();
-  /** Slider → the direct encode's picture, where `latency` ended at a cut of one encode (spiht). */
+  /** Slider → the direct encode's picture, where `latency` ended at an approximation (cut or window). */
   const exactLatency = new LatencyMeter();
   /** Bumped per knob position: a slower direct encode never replaces a newer picture. */
   let pictureGeneration = 0;
-  /** Pending direct encode of the knob position last shown as a cut. */
+  /** Pending direct encode of the knob position last shown as an approximation. */
   let refineTimer: ReturnType<typeof setTimeout> | undefined;
   const measured = new MeasuredPoints();
+  /** The figures of a whole-clip encode (a window preview has its own, in the status line). */
+  const wholeClipFigures = [ui.figures.cr, ui.figures.kbps, ui.figures.errMean, ui.figures.errMax];
   const charts = {
     crKnob: new ChartSlot(ui.plots.crKnob),
     errCr: new ChartSlot(ui.plots.errCr),
@@ -180,7 +185,11 @@ export function startPlayground(root: Document): void {
   /**
    * Two requests per knob position: `decode` (encode + decode, the picture) first, then
    * `measure` (the figures). The picture does not wait for the error report, and while the
-   * knob is dragged the worker drops both kinds of superseded request.
+   * knob is dragged the worker drops both kinds of superseded request. The worker may answer
+   * with an approximation: a `spiht` cut (whole-clip figures follow) or, for a codec too slow
+   * to encode the whole clip per position, a window of frames at the playhead (window-preview.ts;
+   * its own figures come with it and the whole-clip ones stay, marked stale). Either way the
+   * direct encode follows once the knob rests.
    */
   async function evaluate(params: CodecParams, inputAt?: number): Promise<void> {
     if (loaded === undefined || codec === undefined || controls === undefined) return;
@@ -194,36 +203,49 @@ export function startPlayground(root: Document): void {
     const generation = ++pictureGeneration;
     clearTimeout(refineTimer);
     const started = performance.now();
-    const { decoded, stream, cut } = await busy.track(
+    const previewFrame = view.currentFrame();
+    const { decoded, stream, cut, window } = await busy.track(
       `Encoding with ${current.name}…`,
-      client.call({ kind: 'decode', clipKey: key, codec: current.name, params, rig: true, embeddedCut: true }, 'preview'),
+      client.call({ kind: 'decode', clipKey: key, codec: current.name, params, rig: true, embeddedCut: true, previewFrame }, 'preview'),
     );
     if (key !== loaded?.key || current !== codec) return;
     // The figures of the picture on screen: the worker measures the stream it just decoded.
-    const figures = client.call({ kind: 'measure', clipKey: key, codec: current.name, params, ofPicture: true }, 'report');
-    figures.catch(() => undefined); // awaited below unless the picture is already stale
+    // A window preview has only the window's (in its answer); the whole clip's wait for the direct encode.
+    const figures =
+      window === undefined ? client.call({ kind: 'measure', clipKey: key, codec: current.name, params, ofPicture: true }, 'report') : undefined;
+    figures?.catch(() => undefined); // awaited below unless the picture is already stale
     const codecMs = performance.now() - started;
     if (inputAt !== undefined) roundTrip.record(codecMs);
     const shownAt = await view.replaceDecoded(asRigged(decoded));
     if (inputAt !== undefined) latency.record(shownAt - inputAt);
+    showLatency();
     const describe = `${describeMotion(decoded, view.fps, loaded.name)} · ${current.name} ${current.knob}=${knobValue}`;
-    if (cut) {
-      // A cut of one encode (spiht) while the knob moves; the direct encode once it rests.
-      setStatus(`${describe}: cut of one encode shown after ${Math.round(codecMs)} ms; the direct encode follows when the knob rests`);
+    const approximation = cut ? 'cut of one encode' : window ? `preview of frames ${window.firstFrame}–${window.firstFrame + window.frameCount - 1}` : undefined;
+    if (approximation !== undefined) {
+      // An approximation while the knob moves; the direct encode once it rests.
+      const windowFigures = window
+        ? ` (window only: ${formatRatio(window.cr)}, mean error ${formatCm(window.errMeanCm)}, max ${formatCm(window.errMaxCm)}; ` +
+          `the figures below are the previous full encode's)`
+        : '';
+      setStatus(
+        `${describe}: ${approximation}${windowFigures} shown after ${Math.round(codecMs)} ms; the full encode follows when the knob rests`,
+      );
+      if (window) markFiguresStale();
       refineTimer = setTimeout(() => {
-        const refined = { key, codec: current, params, knobValue, generation, inputAt, cutMs: codecMs, describe };
+        const refined = { key, codec: current, params, knobValue, generation, inputAt, shownMs: codecMs, shownAs: approximation, describe };
         void encodeDirectly(refined).catch(showError);
       }, REST_BEFORE_DIRECT_ENCODE_MS);
     } else {
       setStatus(`${describe} decoded in ${Math.round(codecMs)} ms`);
     }
+    if (figures === undefined) return;
     const report = await figures;
     if (key !== loaded?.key || current !== codec) return;
     showFigures(report);
-    if (!cut) keepResult(current, knobValue, stream, report);
+    if (approximation === undefined) keepResult(current, knobValue, stream, report);
   }
 
-  /** The direct encode of a knob position first shown as a cut: picture, figures, exports. */
+  /** The direct encode of a knob position first shown as an approximation: picture, figures, exports. */
   async function encodeDirectly(at: {
     key: string;
     codec: CodecDescription;
@@ -231,7 +253,9 @@ export function startPlayground(root: Document): void {
     knobValue: number | string;
     generation: number;
     inputAt: number | undefined;
-    cutMs: number;
+    /** When the approximation was on screen, and what it was. */
+    shownMs: number;
+    shownAs: string;
     describe: string;
   }): Promise<void> {
     const current = at.codec;
@@ -242,7 +266,7 @@ export function startPlayground(root: Document): void {
     if (at.key !== loaded?.key || current !== codec || at.generation !== pictureGeneration) return;
     const shownAt = await view.replaceDecoded(asRigged(result.decoded));
     if (at.inputAt !== undefined) exactLatency.record(shownAt - at.inputAt);
-    setStatus(`${at.describe} encoded directly (its cut of one encode was on screen after ${Math.round(at.cutMs)} ms)`);
+    setStatus(`${at.describe} encoded directly (its ${at.shownAs} was on screen after ${Math.round(at.shownMs)} ms)`);
     showFigures(result.report);
     keepResult(current, at.knobValue, result.stream, result.report);
   }
@@ -267,11 +291,29 @@ export function startPlayground(root: Document): void {
     else allocation.clear(`The bit allocation is read from spiht streams; ${current.name} is not one.`);
   }
 
+  /** While a window preview is on screen the whole-clip figures are the previous encode's. */
+  function markFiguresStale(): void {
+    for (const figure of wholeClipFigures) {
+      figure.dataset.stale = 'true';
+      figure.title = 'Of the previous full encode: the full encode of this knob position follows when the knob rests';
+      figure.style.opacity = '0.5';
+    }
+  }
+
   function showFigures(report: EvaluationReport): void {
+    for (const figure of wholeClipFigures) {
+      delete figure.dataset.stale;
+      figure.title = '';
+      figure.style.opacity = '';
+    }
     ui.figures.cr.textContent = formatRatio(report.cr);
     ui.figures.kbps.textContent = formatKbps(report.kbps);
     ui.figures.errMean.textContent = formatCm(report.pos_err_mean_cm);
     ui.figures.errMax.textContent = formatCm(report.pos_err_max_cm);
+    showLatency();
+  }
+
+  function showLatency(): void {
     const summary = latency.summary();
     ui.figures.latency.textContent =
       summary === undefined
