@@ -180,7 +180,7 @@ describe('droppedClips', () => {
       ['131_01 (dropped)', 120],
     ]);
     expect(problems).toEqual(['readme.txt: not a .bvh, .asf or .amc file']);
-    expect(await clips[1].load()).toEqual({ format: 'bvh', name: '131_01', bvhText: TINY_BVH, unitCm: 2.54 / 0.45 });
+    expect(await clips[1].load()).toEqual({ format: 'bvh', name: '131_01', bvhText: TINY_BVH, unitCm: 2.54 / 0.45, fps: 120 });
     expect(await clips[0].load()).toEqual({ format: 'asf-amc', name: '61_04', asfText: 'skeleton', amcText: 'motion', fps: 60 });
   });
 });

@@ -115,6 +115,19 @@ describe('bad input', () => {
     expect(() => Clip.fromBvh('broken', malformed, 1)).toThrow(/^broken:\d+: .*OFFSET/);
   });
 
+  it('takes a BVH frame rate that replaces a wrong Frame Time header, and refuses a bad one', () => {
+    const tiny = 'HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition Zposition\n  End Site\n  {\n    OFFSET 0 1 0\n  }\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n0 0 0\n1 0 0\n';
+    for (const [fps, expected] of [[undefined, 10], [60, 60]] as const) {
+      const clip = Clip.fromBvh('tiny', tiny, 1, fps);
+      try {
+        expect(clip.frameRate).toBeCloseTo(expected, 9);
+      } finally {
+        clip.free();
+      }
+    }
+    expect(() => Clip.fromBvh('tiny', tiny, 1, 0)).toThrow(/frame rate must be positive/);
+  });
+
   it('rejects an unknown codec and a corrupt stream', () => {
     expect(() => decodeStream(new Uint8Array([1, 2, 3, 4, 5]))).toThrow(/bitstream/);
     const clip = Clip.fromBvh('tiny', 'HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition Zposition\n  End Site\n  {\n    OFFSET 0 1 0\n  }\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n0 0 0\n1 0 0\n', 1);

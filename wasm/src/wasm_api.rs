@@ -9,7 +9,7 @@ use crate::codec::{codec_by_name, registry, stream, CodecInfo, Resources};
 use crate::error::Error;
 use crate::eval::{evaluate, Evaluation};
 use crate::model::{self, Kinematics};
-use crate::parse::{parse_amc, parse_asf, parse_bvh, write_bvh};
+use crate::parse::{parse_amc, parse_asf, parse_bvh_at, write_bvh};
 use std::sync::Mutex;
 use wasm_bindgen::prelude::*;
 
@@ -136,10 +136,16 @@ pub struct WasmClip {
 
 #[wasm_bindgen(js_class = Clip)]
 impl WasmClip {
-    /// Parses BVH text; `unit_cm` is the length of one file unit in centimetres.
+    /// Parses BVH text; `unit_cm` is the length of one file unit in centimetres, `fps` (when
+    /// given) the true frame rate where the `Frame Time` header is wrong.
     #[wasm_bindgen(js_name = fromBvh)]
-    pub fn from_bvh(name: &str, text: &str, unit_cm: f64) -> Result<WasmClip, JsError> {
-        parse_bvh(name, text, unit_cm).map(|clip| WasmClip { clip }).map_err(js_error)
+    pub fn from_bvh(
+        name: &str,
+        text: &str,
+        unit_cm: f64,
+        fps: Option<f64>,
+    ) -> Result<WasmClip, JsError> {
+        parse_bvh_at(name, text, unit_cm, fps).map(|clip| WasmClip { clip }).map_err(js_error)
     }
 
     /// Parses an ASF skeleton and an AMC motion at `fps` frames per second.

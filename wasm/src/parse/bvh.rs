@@ -16,6 +16,17 @@ use crate::model::{
     AngleUnit, Axis, ChannelKind, Clip, EulerOrder, Joint, Motion, Quat, Skeleton, SourceFormat,
 };
 
+/// [`parse_bvh`] at `fps` frames per second when given, instead of the `Frame Time` header:
+/// converted files can state the wrong rate (the cgspeed BVH of CMU's 60 fps subjects say 120).
+pub fn parse_bvh_at(source: &str, text: &str, unit_cm: f64, fps: Option<f64>) -> Result<Clip> {
+    let mut clip = parse_bvh(source, text, unit_cm)?;
+    if let Some(fps) = fps {
+        clip.motion =
+            Motion::new(fps, clip.motion.channels, std::mem::take(&mut clip.motion.data))?;
+    }
+    Ok(clip)
+}
+
 /// Reads a BVH file; `unit_cm` is the length of one file unit in centimetres and the frame
 /// rate is `1 / Frame Time`.
 pub fn parse_bvh(source: &str, text: &str, unit_cm: f64) -> Result<Clip> {
@@ -315,6 +326,17 @@ mod tests {
         CHANNELS 3 Zrotation Xrotation Yrotation\r\n\
         JOINT arm { OFFSET 0 1 0 CHANNELS 1 Yposition End Site { OFFSET 0 1 0 } }\r\n}\r\n\
         MOTION\r\nFrames: 1\r\nFrame Time: 0.04\r\n90 90 0 0.5\r\n";
+
+    #[test]
+    fn a_given_frame_rate_replaces_the_header_and_a_bad_one_is_refused() {
+        assert_eq!(parse_bvh_at("t", TWO_JOINTS, 1.0, None).unwrap().motion.frame_rate, 25.0);
+        let clip = parse_bvh_at("t", TWO_JOINTS, 1.0, Some(60.0)).unwrap();
+        assert_eq!((clip.motion.frame_rate, clip.motion.data.len()), (60.0, 4));
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let error = parse_bvh_at("t", TWO_JOINTS, 1.0, Some(bad)).unwrap_err();
+            assert!(matches!(error, Error::InvalidParameter { .. }), "{bad}: {error:?}");
+        }
+    }
 
     #[test]
     fn rotations_listed_outermost_first_and_positions_add_to_offsets() {

@@ -1,6 +1,6 @@
 //! Loading clips from files (native builds only; the web app hands text to the parsers).
 
-use super::{parse_amc, parse_asf, parse_bvh};
+use super::{parse_amc, parse_asf, parse_bvh_at};
 use crate::error::{Error, Result};
 use crate::model::Clip;
 use std::path::{Path, PathBuf};
@@ -31,11 +31,8 @@ pub fn load_clip(path: &Path, options: &LoadOptions) -> Result<Clip> {
     let source = path.display().to_string();
     match extension.as_deref() {
         Some("bvh") => {
-            let mut clip = parse_bvh(&source, &read_text(path)?, options.unit_cm.unwrap_or(1.0))?;
-            if let Some(fps) = options.fps {
-                clip.motion =
-                    crate::model::Motion::new(fps, clip.motion.channels, clip.motion.data)?;
-            }
+            let unit_cm = options.unit_cm.unwrap_or(1.0);
+            let mut clip = parse_bvh_at(&source, &read_text(path)?, unit_cm, options.fps)?;
             clip.name = name;
             Ok(clip)
         }

@@ -17,7 +17,7 @@ pub mod text;
 pub use amc::{parse_amc, write_amc};
 pub use asf::parse_asf;
 pub use asf_write::write_asf;
-pub use bvh::parse_bvh;
+pub use bvh::{parse_bvh, parse_bvh_at};
 pub use bvh_write::write_bvh;
 #[cfg(not(target_arch = "wasm32"))]
 pub use load::{load_clip, LoadOptions, DEFAULT_AMC_FPS};

@@ -7,7 +7,8 @@ import type { ClipInfo, CodecDescription, CodecParams, EvaluationReport } from '
 import type { LinkSettings, PacketOutcome } from '../playground/link-simulation.ts';
 
 export type ClipSource =
-  | { format: 'bvh'; name: string; bvhText: string; unitCm: number }
+  /** `fps`: the true frame rate when the file's `Frame Time` is wrong (from the clip metadata). */
+  | { format: 'bvh'; name: string; bvhText: string; unitCm: number; fps?: number }
   | { format: 'asf-amc'; name: string; asfText: string; amcText: string; fps: number };
 
 /** A clip ready to draw: world joint positions in cm, frames × joints × 3, Y up. */

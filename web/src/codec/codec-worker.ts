@@ -298,7 +298,7 @@ function loadedClip(clipKey: string): WasmClip {
 
 function parseClip(codec: CodecModule, source: ClipSource): WasmClip {
   return source.format === 'bvh'
-    ? codec.Clip.fromBvh(source.name, source.bvhText, source.unitCm)
+    ? codec.Clip.fromBvh(source.name, source.bvhText, source.unitCm, source.fps)
     : codec.Clip.fromAsfAmc(source.name, source.asfText, source.amcText, source.fps);
 }
 

@@ -35,7 +35,7 @@ export function libraryClips(index: LibraryIndex): LibraryClip[] {
 
 async function loadIndexedClip(entry: LibraryIndexEntry): Promise<ClipSource> {
   if ('bvh' in entry.files) {
-    return { format: 'bvh', name: entry.name, bvhText: await fetchText(entry.files.bvh), unitCm: entry.unitCm ?? 1 };
+    return { format: 'bvh', name: entry.name, bvhText: await fetchText(entry.files.bvh), unitCm: entry.unitCm ?? 1, fps: entry.fps ?? undefined };
   }
   const [asfText, amcText] = await Promise.all([fetchText(entry.files.asf), fetchText(entry.files.amc)]);
   return { format: 'asf-amc', name: entry.name, asfText, amcText, fps: entry.fps ?? DEFAULT_AMC_FPS };
@@ -75,7 +75,7 @@ export function droppedClips(files: readonly File[], metadata: ClipMetadataFile)
         fps: meta?.fps ?? null,
         load: async (): Promise<ClipSource> => {
           if ('bvh' in clip.files) {
-            return { format: 'bvh', name: clip.name, bvhText: await fileOf(clip.files.bvh).text(), unitCm: meta?.unitCm ?? 1 };
+            return { format: 'bvh', name: clip.name, bvhText: await fileOf(clip.files.bvh).text(), unitCm: meta?.unitCm ?? 1, fps: meta?.fps };
           }
           const [asfText, amcText] = await Promise.all([fileOf(clip.files.asf).text(), fileOf(clip.files.amc).text()]);
           return { format: 'asf-amc', name: clip.name, asfText, amcText, fps: meta?.fps ?? DEFAULT_AMC_FPS };
