@@ -112,6 +112,22 @@ fn streams_need_the_database_they_were_encoded_with() {
         stream::decode_stream("x", &bytes, &Resources::default()),
         Err(Error::InvalidParameter { .. })
     ));
+    // Layouts other than this decoder's: an older one (segments coded independently) is
+    // refused as unsupported, a newer one as from the future.
+    let index = read_index(&bytes).unwrap();
+    let skeleton = read_skeleton(&index.skeleton).unwrap();
+    let codec = codec_by_name("primitives").unwrap();
+    for (version, older) in [(1u8, true), (9, false)] {
+        let mut header = index.header.clone();
+        header.params[0] = version;
+        match codec.decoder(&skeleton, &header, &resources()) {
+            Err(Error::Unsupported { what }) if older => {
+                assert!(what.contains("layout 1"), "{what}")
+            }
+            Err(Error::FutureVersion { found: 9, .. }) if !older => {}
+            other => panic!("layout {version}: {:?}", other.err()),
+        }
+    }
 }
 
 #[test]

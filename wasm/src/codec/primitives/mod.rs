@@ -205,7 +205,14 @@ impl Codec for PrimitivesCodec {
     ) -> Result<Box<dyn SegmentDecoder>> {
         let mut reader = ByteReader::new(&header.params);
         let version = reader.u8("primitives layout version")?;
-        if version != LAYOUT_VERSION {
+        if version < LAYOUT_VERSION {
+            return Err(Error::Unsupported {
+                what: format!(
+                    "primitives stream layout {version} (written before segments were coded in order); encode the clip again"
+                ),
+            });
+        }
+        if version > LAYOUT_VERSION {
             return Err(Error::FutureVersion {
                 found: version as u32,
                 supported: LAYOUT_VERSION as u32,
