@@ -152,16 +152,20 @@ impl Codec for PrimitivesCodec {
         let motion = &clip.motion;
         let mut segments = Vec::with_capacity(ranges.len());
         let mut models = layout.models();
-        let mut tails: Vec<Option<Tail>> = vec![None; signals.len()];
+        // Each joint's tail from the previous segment; empty before the first.
+        let mut tails: Vec<Tail> = Vec::with_capacity(signals.len());
         for range in ranges {
             let n = range.len();
             let mut encoder = BinaryEncoder::new();
             let mut residuals = Vec::new();
             for (j, signal) in signals.iter().enumerate() {
-                let choice = layout.encode_joint(j, &signal[range.clone()], tails[j].as_ref());
+                let choice = layout.encode_joint(j, &signal[range.clone()], tails.get(j));
                 let shift = choice.residual.as_ref().map(|r| r.shift);
                 models.encode_joint(&mut encoder, j, &choice.base, shift);
-                tails[j] = Some(choice.tail);
+                match tails.get_mut(j) {
+                    Some(tail) => *tail = choice.tail,
+                    None => tails.push(choice.tail),
+                }
                 residuals.extend(choice.residual);
             }
             let bands: Vec<&[i32]> =
@@ -242,9 +246,14 @@ impl Codec for PrimitivesCodec {
         let settings = Settings { et, max_segment, upper_ratio, limb_scaling, smooth };
         let layout = Layout::new(skeleton, &settings, database)?;
         let models = layout.models();
-        let tails = vec![None; layout.joints.len()];
-        let shown = Vec::new();
-        Ok(Box::new(PrimitivesDecoder { layout, settings, models, tails, shown, next_frame: 0 }))
+        Ok(Box::new(PrimitivesDecoder {
+            layout,
+            settings,
+            models,
+            tails: Vec::new(),
+            shown: Vec::new(),
+            next_frame: 0,
+        }))
     }
 }
 
@@ -470,8 +479,9 @@ struct PrimitivesDecoder {
     layout: Layout,
     settings: Settings,
     models: StreamModels,
-    /// Each joint's tail from the previous segment (before smoothing, as the encoder saw it).
-    tails: Vec<Option<Tail>>,
+    /// Each joint's tail from the previous segment (before smoothing, as the encoder saw it);
+    /// empty before the first segment.
+    tails: Vec<Tail>,
     /// Each joint's last rotation as output (after smoothing), where smoothing starts from.
     shown: Vec<Quat>,
     /// The first frame of the segment that must come next.
@@ -509,7 +519,7 @@ impl SegmentDecoder for PrimitivesDecoder {
         let mut decoder = BinaryDecoder::new(payload);
         let mut choices = Vec::with_capacity(layout.joints.len());
         for (j, joint) in layout.joints.iter().enumerate() {
-            let has_tail = self.tails[j].is_some();
+            let has_tail = self.tails.get(j).is_some();
             choices.push(models.decode_joint(&mut decoder, j, has_tail, &joint.name)?);
         }
         let with_residual = choices.iter().filter(|(_, shift)| shift.is_some()).count();
@@ -532,7 +542,7 @@ impl SegmentDecoder for PrimitivesDecoder {
         let mut shown = Vec::with_capacity(layout.joints.len());
         let smooth_from = if self.settings.smooth { self.shown.as_slice() } else { &[] };
         for (j, (joint, (base, shift))) in layout.joints.iter().zip(&choices).enumerate() {
-            let base = base.rotations(n, layout.joint_primitives(j), self.tails[j].as_ref());
+            let base = base.rotations(n, layout.joint_primitives(j), self.tails.get(j));
             let mut rotations = match shift {
                 Some(shift) => {
                     let coefficients: Vec<i32> = bands.by_ref().take(3).flatten().collect();
@@ -546,7 +556,7 @@ impl SegmentDecoder for PrimitivesDecoder {
                 }
                 None => base,
             };
-            tails.push(Some(tail_of(&rotations)));
+            tails.push(tail_of(&rotations));
             if let Some(previous) = smooth_from.get(j) {
                 smoothing::smooth_join(&mut [*previous], &mut rotations, smoothing::WINDOW);
             }
@@ -559,7 +569,7 @@ impl SegmentDecoder for PrimitivesDecoder {
             }
             shown.push(rotations[n - 1]);
         }
-        let mut values = translation.chunks_exact(1).map(|v| v[0]);
+        let mut values = translation.iter().copied();
         for (b, block) in blocks.iter().enumerate() {
             for (c, &channel) in layout.translations.iter().enumerate() {
                 let coded = root::Block {
