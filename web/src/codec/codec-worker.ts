@@ -31,10 +31,11 @@ const clips = new Map<string, WasmClip>();
 const crowdStreams = new Map<string, { totalKbps: number; stream: Uint8Array }>();
 /** The streaming view's source `spiht` stream per clip key, with the rate and window it has. */
 const streamingSources = new Map<string, { sourceKbps: number; window: number; stream: Uint8Array }>();
-/** The newest whole-clip decode per clip key, kept for export (a window preview is not one). */
-const decodedClips = new Map<string, WasmClip>();
-/** The codec behind each entry of `decodedClips`: a window preview splices into its own codec's. */
-const decodedCodecs = new Map<string, string>();
+/**
+ * The newest whole-clip decode per clip key and the codec behind it, kept for export; a window
+ * preview (not one itself) splices into its own codec's.
+ */
+const decodedClips = new Map<string, { clip: WasmClip; codec: string }>();
 /** Encode speed per clip and codec, and the window previews it calls for (window-preview.ts). */
 const windowPreviews = new WindowPreviews();
 /** `spiht` knob values served as cuts of one encode per clip (see embedded-cuts.ts). */
@@ -96,26 +97,14 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
       const clip = parseClip(codec, request.source);
       clips.get(request.clipKey)?.free();
       clips.set(request.clipKey, clip);
-      decodedClips.get(request.clipKey)?.free();
-      decodedClips.delete(request.clipKey);
-      decodedCodecs.delete(request.clipKey);
-      embeddedCuts.release(request.clipKey);
-      decodedFigures.release(request.clipKey);
-      windowPreviews.release(request.clipKey);
+      forgetDerived(request.clipKey);
       const motion = toMotion(clip, request.rig === true);
       return { value: motion, transfer: motionBuffers(motion) };
     }
     case 'releaseClip':
-      for (const map of [clips, decodedClips]) {
-        map.get(request.clipKey)?.free();
-        map.delete(request.clipKey);
-      }
-      decodedCodecs.delete(request.clipKey);
-      crowdStreams.delete(request.clipKey);
-      embeddedCuts.release(request.clipKey);
-      decodedFigures.release(request.clipKey);
-      windowPreviews.release(request.clipKey);
-      streamingSources.delete(request.clipKey);
+      clips.get(request.clipKey)?.free();
+      clips.delete(request.clipKey);
+      forgetDerived(request.clipKey);
       return { value: null };
     case 'crowd':
       return crowd(codec, request.clipKey, request.distances, request.totalKbps);
@@ -130,7 +119,7 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
     case 'measure': {
       const clip = loadedClip(request.clipKey);
       const figures = request.ofPicture
-        ? decodedFigures.report(codec, request.clipKey, clip, decodedClips.get(request.clipKey), request.codec, request.params)
+        ? decodedFigures.report(codec, request.clipKey, clip, decodedClips.get(request.clipKey)?.clip, request.codec, request.params)
         : undefined;
       if (figures !== undefined) return { value: figures };
       const evaluation = codec.evaluateCodec(clip, request.codec, JSON.stringify(request.params));
@@ -148,8 +137,9 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
           ? windowPreviews.window(request.clipKey, request.codec, clip.frameCount, clip.frameRate, request.previewFrame)
           : undefined;
       if (window !== undefined) {
-        const previous = decodedCodecs.get(request.clipKey) === request.codec ? decodedClips.get(request.clipKey) : undefined;
-        const preview = decodeWindow(codec, clip, previous ?? clip, request.codec, request.params, window);
+        const previous = decodedClips.get(request.clipKey);
+        const base = previous?.codec === request.codec ? previous.clip : clip;
+        const preview = decodeWindow(codec, clip, base, request.codec, request.params, window);
         windowPreviews.noteEncode(request.clipKey, request.codec, window.frameCount, preview.figures.encodeMs);
         try {
           const decoded = toMotion(preview.spliced, request.rig === true);
@@ -174,7 +164,7 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
     case 'exportDecodedBvh': {
       const decoded = decodedClips.get(request.clipKey);
       if (decoded === undefined) throw new Error('nothing decoded yet for this clip: move the knob first');
-      return { value: decoded.toBvh() };
+      return { value: decoded.clip.toBvh() };
     }
     case 'capabilities':
       return { value: { exports: OPTIONAL_EXPORTS.filter((name) => name in codec) } };
@@ -285,9 +275,19 @@ function buildDatabase(codec: CodecModule, training: ClipSource[]): { info: Prim
 }
 
 function keepDecoded(clipKey: string, codecName: string, decoded: WasmClip): void {
-  decodedClips.get(clipKey)?.free();
-  decodedClips.set(clipKey, decoded);
-  decodedCodecs.set(clipKey, codecName);
+  decodedClips.get(clipKey)?.clip.free();
+  decodedClips.set(clipKey, { clip: decoded, codec: codecName });
+}
+
+/** Drops everything derived from a clip (decodes, cached streams, measured speeds). */
+function forgetDerived(clipKey: string): void {
+  decodedClips.get(clipKey)?.clip.free();
+  decodedClips.delete(clipKey);
+  crowdStreams.delete(clipKey);
+  streamingSources.delete(clipKey);
+  embeddedCuts.release(clipKey);
+  decodedFigures.release(clipKey);
+  windowPreviews.release(clipKey);
 }
 
 function loadedClip(clipKey: string): WasmClip {
