@@ -51,37 +51,44 @@ export async function characterStates(page: Page): Promise<CharacterFrameState[]
   return page.evaluate(() => window.__playground!.characters());
 }
 
-/** A cheap fingerprint of the canvas pixels, to see that the picture changed. */
-export async function canvasFingerprint(page: Page): Promise<number> {
-  return page.getByTestId('viewer-canvas').evaluate((canvas: HTMLCanvasElement) => {
+/** What the tests read off a canvas's pixels, in one pass over a copy of them. */
+interface CanvasPixels {
+  /** A cheap fingerprint, to see that the picture changed. */
+  hash: number;
+  /** Pixels tinted like each character (blue original, orange decoded). */
+  original: number;
+  decoded: number;
+  /** Pixels of any strong colour: drawn characters, not the grey grid or the background. */
+  saturated: number;
+}
+
+export async function canvasPixels(page: Page, testId: string): Promise<CanvasPixels> {
+  return page.getByTestId(testId).evaluate((canvas: HTMLCanvasElement) => {
     const copy = document.createElement('canvas');
     copy.width = canvas.width;
     copy.height = canvas.height;
     const context = copy.getContext('2d')!;
     context.drawImage(canvas, 0, 0);
     const { data } = context.getImageData(0, 0, copy.width, copy.height);
-    let hash = 0;
-    for (let i = 0; i < data.length; i += 4) hash = (hash * 31 + data[i] * 3 + data[i + 1] * 5 + data[i + 2] * 7) | 0;
-    return hash;
+    const counts = { hash: 0, original: 0, decoded: 0, saturated: 0 };
+    for (let i = 0; i < data.length; i += 4) {
+      const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
+      counts.hash = (counts.hash * 31 + r * 3 + g * 5 + b * 7) | 0;
+      if (b > r + 50 && b > g + 20) counts.original++;
+      if (r > b + 60 && r > g + 20) counts.decoded++;
+      if (Math.max(r, g, b) - Math.min(r, g, b) > 60) counts.saturated++;
+    }
+    return counts;
   });
 }
 
-/** Counts canvas pixels tinted like each character (blue original, orange decoded). */
+/** A cheap fingerprint of the viewer's pixels, to see that the picture changed. */
+export async function canvasFingerprint(page: Page): Promise<number> {
+  return (await canvasPixels(page, 'viewer-canvas')).hash;
+}
+
+/** Counts viewer pixels tinted like each character (blue original, orange decoded). */
 export async function characterPixels(page: Page): Promise<{ original: number; decoded: number }> {
-  return page.getByTestId('viewer-canvas').evaluate((canvas: HTMLCanvasElement) => {
-    const copy = document.createElement('canvas');
-    copy.width = canvas.width;
-    copy.height = canvas.height;
-    const context = copy.getContext('2d')!;
-    context.drawImage(canvas, 0, 0);
-    const { data } = context.getImageData(0, 0, copy.width, copy.height);
-    let original = 0;
-    let decoded = 0;
-    for (let i = 0; i < data.length; i += 4) {
-      const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
-      if (b > r + 50 && b > g + 20) original++;
-      if (r > b + 60 && r > g + 20) decoded++;
-    }
-    return { original, decoded };
-  });
+  const { original, decoded } = await canvasPixels(page, 'viewer-canvas');
+  return { original, decoded };
 }

@@ -5,7 +5,7 @@
  */
 import { expect, test, type Page } from '@playwright/test';
 import { hasMocapData } from '../data-dir.ts';
-import { openLibraryClip, watchForErrors } from './playground-helpers.ts';
+import { canvasPixels, openLibraryClip, watchForErrors } from './playground-helpers.ts';
 
 test.skip(!hasMocapData, 'needs MOCAP_DATA_DIR');
 
@@ -50,23 +50,9 @@ async function settle(page: Page, done: (f: StreamFigures) => boolean): Promise<
   return last!;
 }
 
-/** Pixels of the streaming canvas that are not the plain background. */
+/** Pixels of the streaming canvas that are not the plain background (#16181d) or the grey grid. */
 async function drawnPixels(page: Page): Promise<number> {
-  return page.getByTestId('stream-canvas').evaluate((canvas: HTMLCanvasElement) => {
-    const copy = document.createElement('canvas');
-    copy.width = canvas.width;
-    copy.height = canvas.height;
-    const context = copy.getContext('2d')!;
-    context.drawImage(canvas, 0, 0);
-    const { data } = context.getImageData(0, 0, copy.width, copy.height);
-    let count = 0;
-    // Background #16181d; grid lines are grey, characters saturated.
-    for (let i = 0; i < data.length; i += 4) {
-      const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
-      if (Math.max(r, g, b) - Math.min(r, g, b) > 60) count++;
-    }
-    return count;
-  });
+  return (await canvasPixels(page, 'stream-canvas')).saturated;
 }
 
 test('a slow, lossy link cuts, delays and drops segments, and the error as played rises', async ({ page }) => {
