@@ -1,9 +1,13 @@
 import { readFileSync, readdirSync } from 'node:fs';
 import path from 'node:path';
 import { describe, expect, it } from 'vitest';
-import { protocolHash, validateProtocol } from '../../web/src/study/protocol.ts';
+import { codecList, initSync } from '../../wasm/pkg/mocap_codec.js';
+import type { CodecDescription } from '../../web/src/codec/wasm-codec.ts';
+import { protocolHash, validateProtocol, type Protocol } from '../../web/src/study/protocol.ts';
 import { protocolSchema } from '../../web/src/study/protocol-schema.ts';
 import type { StaircaseParams } from '../../web/src/study/staircase.ts';
+import { codecParamsOf } from '../../web/src/study/stimulus-preparer.ts';
+import { initialPlanState, nextTestTrial, nextTrainingTrial, type PlanState } from '../../web/src/study/trial-plan.ts';
 
 const dir = path.resolve(__dirname, '../../study-protocols');
 const read = (file: string) => JSON.parse(readFileSync(path.join(dir, file), 'utf8'));
@@ -20,8 +24,10 @@ describe('protocol files', () => {
     ...readdirSync(path.join(dir, 'test')).map((f) => `test/${f}`),
   ];
 
-  it('includes the four thesis protocols', () => {
-    expect(files).toEqual(expect.arrayContaining(['2afc-staircase-et.json', 'dscqs-spiht.json', 'rating-wavelet.json', 'crowd-distance.json']));
+  it('includes the four thesis protocols and the limb-scaling variant of the 2AFC one', () => {
+    expect(files).toEqual(expect.arrayContaining([
+      '2afc-staircase-et.json', 'dscqs-spiht.json', 'rating-wavelet.json', 'crowd-distance.json', '2afc-staircase-et-limb-scaling.json',
+    ]));
   });
 
   it.each(files)('%s is valid and its id matches its file name', (file) => {
@@ -38,6 +44,26 @@ describe('protocol files', () => {
     expect(result.protocol.procedure.tracks).toHaveLength(5);
     expect(result.protocol.stimuli.knob).toBe('et');
     expect(result.protocol.stimuli.codec).toBe('primitives');
+    // The thesis's two thresholds, pinned so a changed codec default cannot change the experiment.
+    expect(result.protocol.stimuli.params).toEqual({ upper_ratio: 2, limb_scaling: 1 });
+  });
+
+  it('fixed codec params are parameters the codec declares, within its range', () => {
+    initSync({ module: readFileSync(path.resolve(__dirname, '../../wasm/pkg/mocap_codec_bg.wasm')) });
+    const codecs = JSON.parse(codecList()) as CodecDescription[];
+    for (const file of files) {
+      const { codec, params } = read(file).stimuli;
+      const declared = codecs.find((c) => c.name === codec)!.params;
+      for (const [name, value] of Object.entries(params ?? {})) {
+        const spec = declared.find((p) => p.name === name);
+        expect(spec, `${file}: ${codec} has no parameter ${name}`).toBeDefined();
+        expect(typeof value, `${file}: ${name}`).toBe(spec!.kind === 'number' ? 'number' : 'string');
+        if (spec!.kind === 'number') {
+          expect(value as number, `${file}: ${name}`).toBeGreaterThanOrEqual(spec!.min!);
+          expect(value as number, `${file}: ${name}`).toBeLessThanOrEqual(spec!.max!);
+        }
+      }
+    }
   });
 
   it('the DSCQS and rating protocols have the thesis case counts', () => {
@@ -51,6 +77,52 @@ describe('protocol files', () => {
 
   it('protocol.schema.json is the schema the code validates with (regenerate: npm run simulate -- schema)', () => {
     expect(read('protocol.schema.json')).toEqual(protocolSchema());
+  });
+});
+
+/** Dotted paths where two parsed JSON documents differ (a key on one side only counts too). */
+function differingPaths(a: unknown, b: unknown, at = ''): string[] {
+  const isObject = (v: unknown): v is Record<string, unknown> => v !== null && typeof v === 'object';
+  if (!isObject(a) || !isObject(b) || Array.isArray(a) !== Array.isArray(b)) return Object.is(a, b) ? [] : [at];
+  const keys = [...new Set([...Object.keys(a), ...Object.keys(b)])].sort();
+  return keys.flatMap((key) => differingPaths(a[key], b[key], at === '' ? key : `${at}.${key}`));
+}
+
+function validated(file: string): Protocol {
+  const result = validateProtocol(read(file));
+  if (!result.ok) throw new Error(result.errors.join('\n'));
+  return result.protocol;
+}
+
+describe('the limb-scaling variant of the thesis 2AFC protocol', () => {
+  const variant = () => read('2afc-staircase-et-limb-scaling.json');
+
+  it('validates', () => {
+    expect(errorsOf(variant())).toEqual([]);
+  });
+
+  it('differs from the thesis protocol only in id, title, seed, description and limb_scaling', () => {
+    expect(differingPaths(thesis(), variant())).toEqual(['description', 'id', 'seed', 'stimuli.params.limb_scaling', 'title']);
+    expect(variant().stimuli.params).toEqual({ upper_ratio: 2, limb_scaling: 6 });
+    expect(variant().description).toMatch(/ours, not the thesis/);
+  });
+
+  it('every trial the study prepares asks the codec for limb_scaling 6 at the trial\'s Et', () => {
+    const protocol = validated('2afc-staircase-et-limb-scaling.json');
+    const ctx = { protocol, participant: 'p01' };
+    const start = initialPlanState(protocol);
+    const catchSlot: PlanState = { ...start, trainingDone: 2, testDone: protocol.catchTrials!.everyTrials };
+    const trials = [nextTrainingTrial(ctx, start)!, nextTestTrial(ctx, start)!, nextTestTrial(ctx, catchSlot)!];
+    expect(trials.map((t) => t.block)).toEqual(['training', 'test', 'catch']);
+    expect(trials.map((t) => codecParamsOf(t))).toEqual([
+      { upper_ratio: 2, limb_scaling: 6, et: 0.05 },
+      { upper_ratio: 2, limb_scaling: 6, et: 0.024 },
+      { upper_ratio: 2, limb_scaling: 6, et: 0.06 },
+    ]);
+    expect(trials.map((t) => t.codec)).toEqual(['primitives', 'primitives', 'primitives']);
+    // The thesis protocol, on the same trial, asks for the thesis rule.
+    const thesisTrial = nextTestTrial({ protocol: validated('2afc-staircase-et.json'), participant: 'p01' }, start)!;
+    expect(codecParamsOf(thesisTrial)).toEqual({ upper_ratio: 2, limb_scaling: 1, et: 0.024 });
   });
 });
 
