@@ -128,8 +128,14 @@ impl Quat {
 
     /// Rotation from Euler angles (radians) applied in `order`; `angles[i]` goes with `order[i]`.
     pub fn from_euler(order: &EulerOrder, angles: &[f64]) -> Quat {
+        Quat::from_axes(order.axes(), angles)
+    }
+
+    /// [`Quat::from_euler`] for axes given as a slice (no [`EulerOrder`] to build in inner
+    /// loops); angles beyond the axes are ignored.
+    pub fn from_axes(axes: &[Axis], angles: &[f64]) -> Quat {
         let mut q = Quat::IDENTITY;
-        for (axis, &angle) in order.axes().iter().zip(angles) {
+        for (axis, &angle) in axes.iter().zip(angles) {
             q = Quat::from_axis(*axis, angle).compose(q);
         }
         q
@@ -150,10 +156,8 @@ impl Quat {
         let s = if (i + 1) % 3 == j { 1.0 } else { -1.0 };
         let middle = (-s * m[k][i]).atan2(m[k][j].hypot(m[k][k]));
         let inner = (s * m[k][j]).atan2(m[k][k]);
-        let mut rest = q.compose(
-            Quat::from_euler(&EulerOrder::new(vec![order[0], order[1]]), &[inner, middle])
-                .conjugate(),
-        );
+        let mut rest =
+            q.compose(Quat::from_axes(&[order[0], order[1]], &[inner, middle]).conjugate());
         if rest.w < 0.0 {
             rest = Quat::new(-rest.w, -rest.x, -rest.y, -rest.z);
         }

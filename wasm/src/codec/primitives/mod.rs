@@ -58,7 +58,7 @@ use base::{Base, Tail};
 use kmeans::{nearest, Primitive};
 use quaternion_motion::{quaternion_signals, RotatingJoint};
 use resample::{resample, NORMALISED_FRAMES};
-use residual::Residual;
+use residual::{Decoding, Residual, Target};
 use segmentation::Segmentation;
 use std::sync::Arc;
 use stream_models::{deinterleave, interleave, StreamModels};
@@ -419,6 +419,7 @@ impl Layout {
         let joint = &self.joints[j];
         let threshold = self.thresholds[j];
         let decode = |q: Quat| joint.decoded(q, self.to_radians);
+        let (frame, decoding) = (joint.euler_frame(), Decoding::of_dofs(joint.dofs()));
         let n = original.len();
         let primitives = self.joint_primitives(j);
         let normal = resample(original, NORMALISED_FRAMES);
@@ -446,8 +447,9 @@ impl Layout {
                 continue;
             }
             let rotations = base.rotations(n, primitives, tail);
-            let residual =
-                residual::encode(original, &rotations, threshold, joint.euler_frame(), &decode);
+            let residual = residual::encode(&Target::new(
+                original, &rotations, threshold, frame, &decode, decoding,
+            ));
             let bits = side_bits + residual.as_ref().map_or(0.0, |r| r.1);
             let done = residual.is_none();
             if best.as_ref().is_none_or(|b| bits < b.0) {
@@ -458,9 +460,12 @@ impl Layout {
             }
         }
         let (_, base, rotations, residual) = best.expect("the constant base is always a candidate");
-        let frame = joint.euler_frame();
-        let residual =
-            residual.map(|r| residual::prune(original, &rotations, threshold, frame, &decode, r));
+        let residual = residual.map(|r| {
+            residual::prune(
+                &Target::new(original, &rotations, threshold, frame, &decode, decoding),
+                r,
+            )
+        });
         let rotations = match &residual {
             Some(r) => residual::reconstruct(&rotations, r, threshold, frame),
             None => rotations,

@@ -21,7 +21,7 @@
 
 use super::slerp::{align_signs, distance};
 use crate::error::{Error, Result};
-use crate::model::{Axis, Clip, EulerOrder, Kinematics, Quat, Skeleton};
+use crate::model::{Axis, Clip, Kinematics, Quat, Skeleton};
 
 /// A joint with rotation channels and where its angles sit in a frame.
 #[derive(Debug, Clone)]
@@ -89,7 +89,7 @@ impl RotatingJoint {
     /// Local rotation from angles in radians (one per DOF, in application order); the same
     /// arithmetic as [`Kinematics::local_rotation`].
     pub fn rotation(&self, radians: &[f64]) -> Quat {
-        let m = Quat::from_euler(&EulerOrder::new(self.order.clone()), radians);
+        let m = Quat::from_axes(&self.order, radians);
         self.axis.compose(m).compose(self.axis_inv)
     }
 
@@ -100,9 +100,10 @@ impl RotatingJoint {
         self.rotation(&radians)
     }
 
-    /// Angles (radians, application order) of the joint's DOFs closest to rotation `q`; see
-    /// the module docs for 1 and 2 DOFs.
-    pub fn project(&self, q: Quat) -> Vec<f64> {
+    /// Angles (radians, application order) of the joint's DOFs closest to rotation `q`, the
+    /// first [`RotatingJoint::dofs`] of the three (the rest 0); see the module docs for 1 and
+    /// 2 DOFs. An array, not a `Vec`: the encoder projects every candidate rotation it checks.
+    pub fn project(&self, q: Quat) -> [f64; 3] {
         let m = self.axis_inv.compose(q).compose(self.axis).normalized();
         match self.order[..] {
             [a] => {
@@ -113,15 +114,13 @@ impl RotatingJoint {
                 } else if angle < -std::f64::consts::PI {
                     angle += 2.0 * std::f64::consts::PI;
                 }
-                vec![angle]
+                [angle, 0.0, 0.0]
             }
             [a, b] => {
                 let c = missing_axis(a, b);
-                let outer = m.to_euler([a, b, c]).map(|e| vec![e[0], e[1]]);
-                let inner = m.to_euler([c, a, b]).map(|e| vec![e[1], e[2]]);
-                let error = |angles: &Vec<f64>| {
-                    distance(Quat::from_euler(&EulerOrder::new(vec![a, b]), angles), m)
-                };
+                let outer = m.to_euler([a, b, c]).map(|e| [e[0], e[1], 0.0]);
+                let inner = m.to_euler([c, a, b]).map(|e| [e[1], e[2], 0.0]);
+                let error = |angles: &[f64; 3]| distance(Quat::from_axes(&[a, b], angles), m);
                 match (outer, inner) {
                     (Some(o), Some(i)) => {
                         if error(&i) < error(&o) {
@@ -132,11 +131,11 @@ impl RotatingJoint {
                     }
                     (Some(o), None) => o,
                     (None, Some(i)) => i,
-                    (None, None) => vec![0.0, 0.0],
+                    (None, None) => [0.0; 3],
                 }
             }
-            [a, b, c] => m.to_euler([a, b, c]).map(|e| e.to_vec()).unwrap_or(vec![0.0; 3]),
-            _ => Vec::new(),
+            [a, b, c] => m.to_euler([a, b, c]).unwrap_or([0.0; 3]),
+            _ => [0.0; 3],
         }
     }
 
@@ -155,11 +154,7 @@ impl RotatingJoint {
 
     /// The rotation [`RotatingJoint::write`] would output for `q`, without a frame.
     pub fn decoded(&self, q: Quat, to_radians: f64) -> Quat {
-        let stored: Vec<f64> = self
-            .project(q)
-            .into_iter()
-            .map(|angle| ((angle / to_radians) as f32) as f64 * to_radians)
-            .collect();
+        let stored = self.project(q).map(|angle| ((angle / to_radians) as f32) as f64 * to_radians);
         self.rotation(&stored)
     }
 }
@@ -187,11 +182,12 @@ pub fn quaternion_signals(clip: &Clip) -> Result<(Vec<RotatingJoint>, Vec<Vec<Qu
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
-    use crate::model::{AngleUnit, ChannelKind, Joint, SourceFormat};
+    use crate::model::{AngleUnit, ChannelKind, EulerOrder, Joint, SourceFormat};
 
-    fn joint(order: Vec<Axis>) -> RotatingJoint {
+    /// A one-joint skeleton's rotating joint with DOFs `order` in a tilted Euler frame.
+    pub(crate) fn joint(order: Vec<Axis>) -> RotatingJoint {
         let skeleton = Skeleton {
             name: "test".into(),
             joints: vec![Joint {
