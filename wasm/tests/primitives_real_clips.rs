@@ -432,4 +432,10 @@ fn blends_are_continuous_at_the_seam() {
         blend(&bvh, &common::load_shared_clip("asf-amc/02/02_01.amc"), &BlendOptions::default()),
         Err(Error::Unsupported { .. })
     ));
+    // A transition longer than half a clip, up to one whose doubled length wraps around.
+    let walk = common::load_shared_clip("asf-amc/02/02_01.amc");
+    for frames in [walk.motion.frame_count() / 2 + 1, usize::MAX / 2 + 2] {
+        let options = BlendOptions { frames, ..BlendOptions::default() };
+        assert!(matches!(blend(&walk, &walk, &options), Err(Error::InvalidParameter { .. })));
+    }
 }

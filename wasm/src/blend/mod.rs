@@ -57,7 +57,8 @@ pub fn blend(a: &Clip, b: &Clip, options: &BlendOptions) -> Result<(Clip, Transi
     check_compatible(a, b)?;
     let length = options.frames.max(1);
     let (na, nb) = (a.motion.frame_count(), b.motion.frame_count());
-    if na < 2 * length || nb < 2 * length {
+    // Compared as halves: 2 × length wraps around for an absurd `frames`.
+    if length > na / 2 || length > nb / 2 {
         return Err(Error::parameter(
             "frames",
             format!("clips of {na} and {nb} frames are too short for a {length}-frame transition"),
