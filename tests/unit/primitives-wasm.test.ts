@@ -106,7 +106,9 @@ describe.skipIf(!hasMocapData)('primitives codec: WASM and native agree', () => 
     const a = Clip.fromAsfAmc('02_01', asf, readFileSync(mocapFile(WALK), 'utf8'), 120);
     const b = Clip.fromAsfAmc('02_02', asf, readFileSync(mocapFile('asf-amc/02/02_02.amc'), 'utf8'), 120);
     try {
-      const joined = blendClips(a, b, 16, false);
+      const blended = blendClips(a, b, 16, false);
+      const joined = blended.clip();
+      blended.free();
       try {
         expect(joined.frameCount).toBeGreaterThan(b.frameCount);
         expect(joined.frameCount).toBeLessThan(a.frameCount + b.frameCount);

@@ -94,11 +94,32 @@ pub fn blend_clips(
     b: &WasmClip,
     frames: usize,
     bone_weighted: bool,
-) -> Result<WasmClip, JsError> {
+) -> Result<WasmBlendedClip, JsError> {
     let options = crate::blend::BlendOptions { frames, bone_weighted };
     crate::blend::blend(&a.clip, &b.clip, &options)
-        .map(|(clip, _)| WasmClip { clip })
+        .map(|(clip, transition)| WasmBlendedClip { clip, transition })
         .map_err(js_error)
+}
+
+/// Result of [`blend_clips`]: the joined clip and where its transition was placed.
+#[wasm_bindgen(js_name = BlendedClip)]
+pub struct WasmBlendedClip {
+    clip: model::Clip,
+    transition: crate::blend::Transition,
+}
+
+#[wasm_bindgen(js_class = BlendedClip)]
+impl WasmBlendedClip {
+    pub fn clip(&self) -> WasmClip {
+        WasmClip { clip: self.clip.clone() }
+    }
+
+    /// The transition as JSON (`from_frame`, `to_frame`, `distance`, `frames`; the CLI prints
+    /// the same): A's frames before `from_frame`, `frames` blended frames, then B from
+    /// `to_frame + frames`.
+    pub fn transition(&self) -> String {
+        serde_json::to_string(&self.transition).unwrap_or_else(|_| "{}".into())
+    }
 }
 
 #[wasm_bindgen]

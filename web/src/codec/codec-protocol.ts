@@ -48,6 +48,12 @@ export type CodecRequestBody =
   | { kind: 'listCodecs' }
   | { kind: 'loadClip'; clipKey: string; source: ClipSource; rig?: boolean }
   | { kind: 'releaseClip'; clipKey: string }
+  /**
+   * Temporal blending (thesis ch. 4, `blendClips`): loaded clip `clipKey`, a SLERP transition of
+   * `frames` frames at the most similar frames, then loaded clip `thenKey` (the same key: a
+   * loop). The joined clip becomes loaded clip `resultKey`, exactly as if `loadClip` had read it.
+   */
+  | { kind: 'blend'; clipKey: string; thenKey: string; resultKey: string; frames: number; boneWeighted: boolean; rig?: boolean }
   | { kind: 'evaluate'; clipKey: string; codec: string; params: CodecParams; rig?: boolean }
   /**
    * Encode + decode only, no error report: the fast path to a new picture while tuning. With
@@ -103,6 +109,7 @@ export interface CodecAnswers {
   listCodecs: CodecDescription[];
   loadClip: SkeletonMotion;
   releaseClip: null;
+  blend: BlendAnswer;
   evaluate: { report: EvaluationReport; decoded: SkeletonMotion; stream: Uint8Array };
   /** With `window`, `stream` is the window's stream and `decoded` the spliced whole clip. */
   decode: { decoded: SkeletonMotion; stream: Uint8Array; cut?: boolean; window?: WindowFigures };
@@ -132,6 +139,22 @@ export interface BitAllocation {
   unused_bits: number;
   channels: { name: string; joint: number; bits: number }[];
   joints: { name: string; joint: number; part: string; channels: number; bits: number }[];
+}
+
+/** `BlendedClip.transition()`: A's frames before `from_frame`, `frames` blended ones, then B from `to_frame + frames`. */
+export interface BlendTransition {
+  from_frame: number;
+  to_frame: number;
+  /** Eq. 4.3 at (from_frame, to_frame): Σ over joints of the distance, in skeleton units (× bone length when weighted). */
+  distance: number;
+  frames: number;
+}
+
+export interface BlendAnswer {
+  motion: SkeletonMotion;
+  transition: BlendTransition;
+  /** `blendClips` alone, in the worker. */
+  blendMs: number;
 }
 
 /** A window preview's frames and its figures: of the window's own encode, not the whole clip's. */

@@ -11,6 +11,8 @@ import {
   type WasmClip,
 } from './wasm-codec.ts';
 import type {
+  BlendAnswer,
+  BlendTransition,
   ClipSource,
   CodecRequest,
   CodecResponse,
@@ -94,12 +96,24 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
     case 'listCodecs':
       return { value: listCodecs(codec) };
     case 'loadClip': {
-      const clip = parseClip(codec, request.source);
-      clips.get(request.clipKey)?.free();
-      clips.set(request.clipKey, clip);
-      forgetDerived(request.clipKey);
+      const clip = keepClip(request.clipKey, parseClip(codec, request.source));
       const motion = toMotion(clip, request.rig === true);
       return { value: motion, transfer: motionBuffers(motion) };
+    }
+    case 'blend': {
+      const started = performance.now();
+      const blended = codec.blendClips(loadedClip(request.clipKey), loadedClip(request.thenKey), request.frames, request.boneWeighted);
+      try {
+        const clip = keepClip(request.resultKey, blended.clip());
+        const answer: BlendAnswer = {
+          transition: JSON.parse(blended.transition()) as BlendTransition,
+          blendMs: performance.now() - started,
+          motion: toMotion(clip, request.rig === true),
+        };
+        return { value: answer, transfer: motionBuffers(answer.motion) };
+      } finally {
+        blended.free();
+      }
     }
     case 'releaseClip':
       clips.get(request.clipKey)?.free();
@@ -277,6 +291,14 @@ function buildDatabase(codec: CodecModule, training: ClipSource[]): { info: Prim
 function keepDecoded(clipKey: string, codecName: string, decoded: WasmClip): void {
   decodedClips.get(clipKey)?.clip.free();
   decodedClips.set(clipKey, { clip: decoded, codec: codecName });
+}
+
+/** Makes `clip` the loaded clip `clipKey`, replacing (and freeing) any clip loaded there before. */
+function keepClip(clipKey: string, clip: WasmClip): WasmClip {
+  clips.get(clipKey)?.free();
+  clips.set(clipKey, clip);
+  forgetDerived(clipKey);
+  return clip;
 }
 
 /** Drops everything derived from a clip (decodes, cached streams, measured speeds). */

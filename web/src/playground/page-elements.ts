@@ -80,6 +80,15 @@ export function playgroundElements(root: Document) {
       plot: byTestId<HTMLElement>(root, 'plot-allocation'),
       note: byTestId<HTMLElement>(root, 'allocation-note'),
     },
+    blend: {
+      then: byTestId<HTMLSelectElement>(root, 'blend-then'),
+      frames: byTestId<HTMLInputElement>(root, 'blend-frames'),
+      boneWeighted: byTestId<HTMLInputElement>(root, 'blend-bone-weighted'),
+      join: byTestId<HTMLButtonElement>(root, 'blend-join'),
+      summary: byTestId<HTMLElement>(root, 'blend-summary'),
+      /** Over the frame scrubber: the transition frames of a joined clip. */
+      mark: byTestId<HTMLElement>(root, 'transition-mark'),
+    },
     streamingAvailability: byTestId<HTMLElement>(root, 'streaming-availability'),
     crowd: {
       section: byTestId<HTMLDetailsElement>(root, 'crowd-section'),

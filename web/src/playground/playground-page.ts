@@ -16,6 +16,7 @@ import { DEFAULT_HEAT_MAX_CM, heatLegendGradient } from '../viewer/heat-colors.t
 import type { RiggedMotion } from '../viewer/motion-animation.ts';
 import { EMBEDDED_CODEC } from '../codec/embedded-cuts.ts';
 import { AllocationPanel } from './allocation-plot.ts';
+import { BlendPanel, markTransition, type JoinedClip } from './blend-panel.ts';
 import { BusyIndicator } from './busy-indicator.ts';
 import { CodecControls } from './codec-controls.ts';
 import { CrowdPanel } from './crowd-panel.ts';
@@ -78,7 +79,8 @@ export function startPlayground(root: Document): void {
   let optionalExports: string[] = [];
   let codec: CodecDescription | undefined;
   let controls: CodecControls | undefined;
-  let loaded: { key: string; name: string } | undefined;
+  /** The clip on screen; `joined` when it is a join of clips (blend-panel.ts), not a pick. */
+  let loaded: { key: string; name: string; skeleton?: string; joined?: JoinedClip } | undefined;
   let last: LastResult | undefined;
   let sweepAbort: AbortController | undefined;
   /** Bumped on every pick, so a slow read of an earlier pick cannot overtake a later one. */
@@ -126,6 +128,7 @@ export function startPlayground(root: Document): void {
   const crowd = new CrowdPanel(ui.crowd, client, asRigged, showError);
   const allocation = new AllocationPanel(ui.allocation, client);
   const streaming = new StreamingPanel(ui.streaming, client, asRigged, showError);
+  const blend = new BlendPanel(ui.blend, client, busy, showJoined, showError);
   const primitiveDb = new PrimitiveDbPanel(ui.codecNotice, client, () => libraryIndex, () => {
     if (controls) void evaluate(controls.current(), performance.now()).catch(showError);
   });
@@ -140,6 +143,13 @@ export function startPlayground(root: Document): void {
     }
     ui.clipSelect.append(group);
     ui.clipSelect.disabled = false;
+    blend.setCandidates([...clipsByKey.values()].map((c) => ({ clip: c, skeleton: skeletonOf(c.key) })));
+  }
+
+  /** The ASF a library clip's motion is read with: clips sharing it share a skeleton. */
+  function skeletonOf(key: string): string | undefined {
+    const entry = libraryIndex?.clips.find((c) => `data:${c.id}` === key);
+    return entry !== undefined && 'asf' in entry.files ? entry.files.asf : undefined;
   }
 
   async function openClip(key: string): Promise<void> {
@@ -163,21 +173,47 @@ export function startPlayground(root: Document): void {
       setStatus(loaded ? `Could not open ${clip.label}; still showing ${loaded.name}.` : `Could not open ${clip.label}. No clip open.`);
       throw new Error(`Could not open ${clip.label}: ${error instanceof Error ? error.message : String(error)}`);
     }
+    await showClip({ key, name: motion.info.name, skeleton: skeletonOf(key) }, motion, clip.fps ?? motion.frameRate);
+  }
+
+  /** A joined clip (blend-panel.ts) becomes the clip on screen, listed as such until the next pick. */
+  async function showJoined(joined: JoinedClip): Promise<void> {
+    pickCount++; // a pick still being read would replace the join it preceded
+    clearError();
+    removeJoinedOption();
+    const group = root.createElement('optgroup');
+    group.label = 'Joined';
+    group.dataset.joined = 'true';
+    group.append(new Option(joined.name, joined.key));
+    ui.clipSelect.append(group);
+    ui.clipSelect.value = joined.key;
+    await showClip({ key: joined.key, name: joined.name, skeleton: joined.skeleton, joined }, joined.motion, joined.fps);
+  }
+
+  function removeJoinedOption(): void {
+    ui.clipSelect.querySelector('optgroup[data-joined]')?.remove();
+  }
+
+  /** Puts a clip loaded in the worker on screen (releasing the previous one) and codes it. */
+  async function showClip(next: NonNullable<typeof loaded>, motion: SkeletonMotion, fps: number): Promise<void> {
+    const { key } = next;
+    if (next.joined === undefined) removeJoinedOption();
     sweepAbort?.abort(); // a sweep belongs to the clip it started on
     if (loaded !== undefined && loaded.key !== key) void client.call({ kind: 'releaseClip', clipKey: loaded.key });
-    loaded = { key, name: motion.info.name };
+    loaded = next;
     last = undefined;
     measured.clear();
     latency.reset();
     roundTrip.reset();
     exactLatency.reset();
-    const fps = clip.fps ?? motion.frameRate;
     const rigged = asRigged(motion);
     view.setMotions(rigged, rigged, fps);
     crowd.setClip({ key, motion: rigged, fps }, crowdAvailable());
     streaming.setClip({ key, motion: rigged, fps }, STREAMING_BINDINGS.every((name) => optionalExports.includes(name)));
     timeline.reset();
-    setStatus(describeMotion(motion, fps));
+    markTransition(ui.blend.mark, next.joined?.transition, motion.frameCount);
+    blend.setClip({ key, name: next.name, skeleton: next.skeleton, fps }, optionalExports.includes('blendClips'));
+    setStatus(describeLoaded(motion, fps));
     ui.sweep.start.disabled = codecs.length === 0;
     if (controls !== undefined) await evaluate(controls.current());
   }
@@ -219,7 +255,7 @@ export function startPlayground(root: Document): void {
     const shownAt = await view.replaceDecoded(asRigged(decoded));
     if (inputAt !== undefined) latency.record(shownAt - inputAt);
     showLatency();
-    const describe = `${describeMotion(decoded, view.fps, loaded.name)} · ${current.name} ${current.knob}=${knobValue}`;
+    const describe = `${describeLoaded(decoded, view.fps)} · ${current.name} ${current.knob}=${knobValue}`;
     const approximation = cut ? 'cut of one encode' : window ? `preview of frames ${window.firstFrame}–${window.firstFrame + window.frameCount - 1}` : undefined;
     if (approximation !== undefined) {
       // An approximation while the knob moves; the direct encode once it rests.
@@ -328,6 +364,12 @@ export function startPlayground(root: Document): void {
       if (sweep && knob) showCrVsKnob(charts.crKnob, sweep, knobScale(knob).logarithmic);
     }
     showErrorVsCr(charts.errCr, measured.all());
+  }
+
+  /** The clip on screen in the status line; a joined clip says where its transition is. */
+  function describeLoaded(motion: SkeletonMotion, fps: number): string {
+    const joined = loaded?.joined;
+    return `${describeMotion(motion, fps, loaded?.name)}${joined ? ` (joined: ${joined.summary})` : ''}`;
   }
 
   function selectCodec(name: string, knobValue?: number): void {
@@ -498,6 +540,8 @@ export function startPlayground(root: Document): void {
     ui.codecSelect.replaceChildren(...codecs.map((c) => new Option(c.name, c.name)));
     ui.codecSelect.disabled = false;
     optionalExports = capabilities.exports;
+    blend.setDefaultFrames(codecs);
+    if (loaded !== undefined) blend.setClip({ key: loaded.key, name: loaded.name, skeleton: loaded.skeleton, fps: view.fps }, optionalExports.includes('blendClips'));
     ui.streamingAvailability.textContent = describeCrowdSupport(capabilities.exports);
   }
 
