@@ -15,13 +15,11 @@ export function watchForErrors(page: Page): string[] {
 }
 
 export async function figures(page: Page): Promise<{ cr: string; kbps: string; mean: string; max: string }> {
-  const read = async (id: string) => (await page.getByTestId(id).textContent()) ?? '';
-  return {
-    cr: await read('figure-cr'),
-    kbps: await read('figure-kbps'),
-    mean: await read('figure-err-mean'),
-    max: await read('figure-err-max'),
-  };
+  // One read of all four: reading them one by one can straddle an update and mix two reports.
+  return page.evaluate(() => {
+    const read = (id: string) => document.querySelector(`[data-testid="${id}"]`)?.textContent ?? '';
+    return { cr: read('figure-cr'), kbps: read('figure-kbps'), mean: read('figure-err-mean'), max: read('figure-err-max') };
+  });
 }
 
 /** Drops files onto the drop zone the way a browser does (a DataTransfer of Files). */

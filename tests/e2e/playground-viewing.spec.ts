@@ -40,7 +40,13 @@ test('every codec knob changes CR (and error for lossy codecs) and redraws the d
     const [min, max, value] = await slider.evaluate((s: HTMLInputElement) => [s.min, s.max, s.value]);
     const target = Math.abs(Number(value) - Number(min)) > Math.abs(Number(max) - Number(value)) ? min : max;
     await slider.fill(target);
-    await expect.poll(async () => (await figures(page)).cr, { message: `${name} CR` }).not.toBe(before.cr);
+    // The new knob's report changes the CR, and for a lossy codec the error too (polled as one:
+    // a report of the previous knob position may still arrive first).
+    const changed = async () => {
+      const now = await figures(page);
+      return now.cr !== before.cr && (name === 'lossless' || now.mean !== before.mean);
+    };
+    await expect.poll(changed, { message: `${name} CR and error` }).toBe(true);
     await expect(page.getByTestId('figure-latency')).toHaveText(/^\d+ ms \(median \d+ ms of \d+\)$/);
     const after = await figures(page);
     expect(after.kbps).not.toBe(before.kbps);
@@ -48,7 +54,6 @@ test('every codec knob changes CR (and error for lossy codecs) and redraws the d
       // Exact at every segment length: the error is zero before and after.
       expect([before.mean, after.mean]).toEqual(['0.000 cm', '0.000 cm']);
     } else {
-      expect(after.mean, `${name} mean error`).not.toBe(before.mean);
       await expect.poll(() => canvasFingerprint(page), { message: `${name} redraw` }).not.toBe(pictureBefore);
     }
   }
