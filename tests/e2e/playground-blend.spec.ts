@@ -134,3 +134,23 @@ test('a join the codec refuses says why, and the page keeps working', async ({ p
   await expect(page.getByTestId('figure-cr')).toHaveText(/^\d+(\.\d+)?:1$/);
   expect(errors).toEqual([]);
 });
+
+test('a clip picked while a join is running wins: no join, no error, the pick on screen', async ({ page }) => {
+  const errors = watchForErrors(page);
+  await page.goto('/');
+  // 01_04 (4 298 frames) loops in a few hundred ms: time enough to pick another clip meanwhile.
+  await openLibraryClip(page, 'asf-amc/01/01_04.amc', 4298);
+  await page.getByTestId('blend-join').click();
+  await page.getByTestId('clip-select').selectOption(`data:${WALK.id}`);
+  await expect(page.getByTestId('status')).toContainText(`${WALK.name}: ${WALK.frames} frames`);
+  await expect(page.getByTestId('status')).toContainText(' · wavelet ');
+  // Whatever the order the answers came in, the join never takes the screen afterwards.
+  await page.waitForTimeout(1500);
+  await expect(page.getByTestId('status')).toContainText(`${WALK.name}: ${WALK.frames} frames`);
+  await expect(page.getByTestId('clip-select')).toHaveValue(`data:${WALK.id}`);
+  await expect(page.getByTestId('clip-select').locator('optgroup[data-joined]')).toHaveCount(0);
+  await expect(page.getByTestId('transition-mark')).toBeHidden();
+  await expect(page.getByTestId('blend-summary')).not.toContainText('Could not join');
+  await expect(page.getByTestId('error-message')).toBeHidden();
+  expect(errors).toEqual([]);
+});

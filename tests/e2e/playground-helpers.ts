@@ -14,12 +14,25 @@ export function watchForErrors(page: Page): string[] {
   return errors;
 }
 
-export async function figures(page: Page): Promise<{ cr: string; kbps: string; mean: string; max: string }> {
+export async function figures(page: Page): Promise<{ cr: string; kbps: string; mean: string; max: string; report: string }> {
   // One read of all four: reading them one by one can straddle an update and mix two reports.
   return page.evaluate(() => {
-    const read = (id: string) => document.querySelector(`[data-testid="${id}"]`)?.textContent ?? '';
-    return { cr: read('figure-cr'), kbps: read('figure-kbps'), mean: read('figure-err-mean'), max: read('figure-err-max') };
+    const element = (id: string) => document.querySelector<HTMLElement>(`[data-testid="${id}"]`);
+    const read = (id: string) => element(id)?.textContent ?? '';
+    const report = element('figure-cr')?.dataset.report ?? '';
+    return { cr: read('figure-cr'), kbps: read('figure-kbps'), mean: read('figure-err-mean'), max: read('figure-err-max'), report };
   });
+}
+
+/** The figures once they are the report of an encode with `codec` other than `not` (its codec and parameters). */
+export async function figuresOf(page: Page, codec: string, not = ''): Promise<Awaited<ReturnType<typeof figures>>> {
+  await expect
+    .poll(async () => {
+      const { report } = await figures(page);
+      return report.startsWith(`${codec} `) && report !== not;
+    }, { message: `figures of a ${codec} encode` })
+    .toBe(true);
+  return figures(page);
 }
 
 /** Drops files onto the drop zone the way a browser does (a DataTransfer of Files). */

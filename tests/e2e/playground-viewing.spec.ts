@@ -4,7 +4,7 @@
  */
 import { expect, test } from '@playwright/test';
 import { hasMocapData } from '../data-dir.ts';
-import { canvasFingerprint, characterPixels, characterStates, figures, openLibraryClip, watchForErrors } from './playground-helpers.ts';
+import { canvasFingerprint, characterPixels, characterStates, figuresOf, openLibraryClip, watchForErrors } from './playground-helpers.ts';
 
 test.skip(!hasMocapData, 'needs MOCAP_DATA_DIR');
 
@@ -33,27 +33,22 @@ test('every codec knob changes CR (and error for lossy codecs) and redraws the d
       continue;
     }
     await expect(page.getByTestId('status')).toContainText(` ${name} `);
-    const before = await figures(page);
+    const before = await figuresOf(page, name);
     const pictureBefore = await canvasFingerprint(page);
     const slider = page.getByTestId('alpha-slider');
     await expect(slider).toBeEnabled();
     const [min, max, value] = await slider.evaluate((s: HTMLInputElement) => [s.min, s.max, s.value]);
     const target = Math.abs(Number(value) - Number(min)) > Math.abs(Number(max) - Number(value)) ? min : max;
     await slider.fill(target);
-    // The new knob's report changes the CR, and for a lossy codec the error too (polled as one:
-    // a report of the previous knob position may still arrive first).
-    const changed = async () => {
-      const now = await figures(page);
-      return now.cr !== before.cr && (name === 'lossless' || now.mean !== before.mean);
-    };
-    await expect.poll(changed, { message: `${name} CR and error` }).toBe(true);
+    const after = await figuresOf(page, name, before.report);
     await expect(page.getByTestId('figure-latency')).toHaveText(/^\d+ ms \(median \d+ ms of \d+\)$/);
-    const after = await figures(page);
+    expect(after.cr, `${name} CR`).not.toBe(before.cr);
     expect(after.kbps).not.toBe(before.kbps);
     if (name === 'lossless') {
       // Exact at every segment length: the error is zero before and after.
       expect([before.mean, after.mean]).toEqual(['0.000 cm', '0.000 cm']);
     } else {
+      expect(after.mean, `${name} mean error`).not.toBe(before.mean);
       await expect.poll(() => canvasFingerprint(page), { message: `${name} redraw` }).not.toBe(pictureBefore);
     }
   }

@@ -110,6 +110,7 @@ pub struct WasmBlendedClip {
 
 #[wasm_bindgen(js_class = BlendedClip)]
 impl WasmBlendedClip {
+    /// The joined clip, a copy each call (free it; the `BlendedClip` keeps its own).
     pub fn clip(&self) -> WasmClip {
         WasmClip { clip: self.clip.clone() }
     }

@@ -13,6 +13,8 @@ export interface LibraryClip {
   label: string;
   /** Playback rate when the files' own rate is known to be wrong (e.g. a BVH header). */
   fps: number | null;
+  /** The ASF an AMC clip is read with (clips with the same one share a skeleton); none for BVH. */
+  skeleton?: string;
   load(): Promise<ClipSource>;
 }
 
@@ -29,6 +31,7 @@ export function libraryClips(index: LibraryIndex): LibraryClip[] {
     key: `data:${entry.id}`,
     label: `${entry.name} (${entry.id})`,
     fps: entry.fps,
+    skeleton: 'asf' in entry.files ? entry.files.asf : undefined,
     load: () => loadIndexedClip(entry),
   }));
 }
@@ -73,6 +76,7 @@ export function droppedClips(files: readonly File[], metadata: ClipMetadataFile)
         key: `drop:${clip.id}:${fileOf(clip.id).lastModified}`,
         label: `${clip.name} (dropped)`,
         fps: meta?.fps ?? null,
+        skeleton: 'asf' in clip.files ? `dropped ${clip.files.asf}` : undefined,
         load: async (): Promise<ClipSource> => {
           if ('bvh' in clip.files) {
             return { format: 'bvh', name: clip.name, bvhText: await fileOf(clip.files.bvh).text(), unitCm: meta?.unitCm ?? 1, fps: meta?.fps };

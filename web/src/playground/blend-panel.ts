@@ -5,18 +5,11 @@
  * viewed and exported like any loaded one; the scrubber marks its transition frames.
  */
 import type { CodecClient } from '../codec/codec-client.ts';
-import type { BlendTransition, SkeletonMotion } from '../codec/codec-protocol.ts';
+import type { BlendAnswer, BlendTransition, SkeletonMotion } from '../codec/codec-protocol.ts';
 import type { CodecDescription } from '../codec/wasm-codec.ts';
 import type { LibraryClip } from '../library/clip-library.ts';
 import type { BusyIndicator } from './busy-indicator.ts';
 import type { PlaygroundElements } from './page-elements.ts';
-
-/** A clip the panel may join after the current one. */
-export interface JoinableClip {
-  clip: LibraryClip;
-  /** Clips with the same value share a skeleton file (the ASF); undefined when not known. */
-  skeleton?: string;
-}
 
 /** The clip on screen, which the join starts from. */
 export interface CurrentClip {
@@ -27,6 +20,8 @@ export interface CurrentClip {
 }
 
 export interface JoinedClip extends CurrentClip {
+  /** The page's pick count when Join was pressed: a later pick wins over this join. */
+  pick: number;
   motion: SkeletonMotion;
   transition: BlendTransition;
   /** One line for the status: where the transition is and what it cost. */
@@ -54,23 +49,28 @@ export function markTransition(mark: HTMLElement, transition: BlendTransition | 
 
 export class BlendPanel {
   private current: CurrentClip | undefined;
-  private candidates: JoinableClip[] = [];
+  private candidates: LibraryClip[] = [];
   private available = false;
   private joins = 0;
   private joining = false;
+  /** The key of the joined clip whose summary the panel shows. */
+  private shownJoin: string | undefined;
+  private readonly help: string;
 
   constructor(
     private readonly ui: PlaygroundElements['blend'],
     private readonly client: CodecClient,
     private readonly busy: BusyIndicator,
+    private readonly pickCount: () => number,
     private readonly onJoined: (joined: JoinedClip) => Promise<void>,
     private readonly showError: (error: unknown) => void,
   ) {
+    this.help = ui.summary.textContent ?? '';
     ui.join.addEventListener('click', () => void this.join());
   }
 
   /** Every clip the page can open (library and dropped), the candidates for "then". */
-  setCandidates(candidates: JoinableClip[]): void {
+  setCandidates(candidates: LibraryClip[]): void {
     this.candidates = candidates;
     this.fillThen();
   }
@@ -82,6 +82,8 @@ export class BlendPanel {
 
   /** The clip a join starts from; `available` says whether the codec module exports `blendClips`. */
   setClip(current: CurrentClip | undefined, available: boolean): void {
+    // Another clip's join summary or refusal no longer applies.
+    if (current?.key !== this.current?.key && current?.key !== this.shownJoin) this.ui.summary.textContent = this.help;
     this.current = current;
     this.available = available;
     this.fillThen();
@@ -94,7 +96,7 @@ export class BlendPanel {
     then.replaceChildren();
     if (current !== undefined) {
       then.append(new Option(`${current.name} itself (loop)`, current.key));
-      const others = this.candidates.filter((c) => c.clip.key !== current.key);
+      const others = this.candidates.filter((c) => c.key !== current.key);
       const same = others.filter((c) => current.skeleton !== undefined && c.skeleton === current.skeleton);
       const rest = others.filter((c) => !same.includes(c));
       this.addGroup(same, `Same skeleton (${current.skeleton?.split('/').pop() ?? ''})`);
@@ -106,11 +108,11 @@ export class BlendPanel {
     if (!this.available && current !== undefined) this.ui.summary.textContent = 'This build of the codec module does not export blendClips.';
   }
 
-  private addGroup(clips: JoinableClip[], label: string): void {
+  private addGroup(clips: LibraryClip[], label: string): void {
     if (clips.length === 0) return;
     const group = document.createElement('optgroup');
     group.label = label;
-    group.append(...clips.map((c) => new Option(c.clip.label, c.clip.key)));
+    group.append(...clips.map((c) => new Option(c.label, c.key)));
     this.ui.then.append(group);
   }
 
@@ -124,47 +126,59 @@ export class BlendPanel {
     }
     const thenKey = this.ui.then.value;
     const loop = thenKey === current.key;
-    const then = loop ? undefined : this.candidates.find((c) => c.clip.key === thenKey);
+    const then = loop ? undefined : this.candidates.find((c) => c.key === thenKey);
     if (!loop && then === undefined) return;
     const boneWeighted = this.ui.boneWeighted.checked;
     const resultKey = `joined:${++this.joins}`;
+    const pick = this.pickCount();
     this.joining = true;
     this.ui.join.disabled = true;
     this.ui.summary.textContent = 'Joining…';
     const started = performance.now();
+    // Another clip opened meanwhile makes this join unwanted: it ends quietly.
+    const superseded = () => this.current !== current;
+    let joined: { clip: JoinedClip; text: string } | undefined;
     try {
       // B is loaded into the worker under a key of its own for the join only.
       const thenLoadedKey = loop ? current.key : `join-then:${thenKey}`;
       let thenName = current.name;
-      if (then !== undefined) {
-        const source = await this.busy.track(`Reading ${then.clip.label}…`, then.clip.load());
-        const motion = await this.busy.track(`Parsing ${then.clip.label}…`, this.client.call({ kind: 'loadClip', clipKey: thenLoadedKey, source }));
-        thenName = motion.info.name;
-      }
-      const answer = await this.busy
-        .track(
+      let answer: BlendAnswer;
+      try {
+        if (then !== undefined) {
+          const source = await this.busy.track(`Reading ${then.label}…`, then.load());
+          if (superseded()) return;
+          const motion = await this.busy.track(`Parsing ${then.label}…`, this.client.call({ kind: 'loadClip', clipKey: thenLoadedKey, source }));
+          thenName = motion.info.name;
+        }
+        if (superseded()) return;
+        answer = await this.busy.track(
           'Joining…',
           this.client.call({ kind: 'blend', clipKey: current.key, thenKey: thenLoadedKey, resultKey, frames, boneWeighted, rig: true }),
-        )
-        .finally(() => {
-          if (!loop) void this.client.call({ kind: 'releaseClip', clipKey: thenLoadedKey });
-        });
+        );
+      } finally {
+        if (!loop) void this.client.call({ kind: 'releaseClip', clipKey: thenLoadedKey });
+      }
       const roundTripMs = performance.now() - started;
-      if (this.current !== current) {
-        // Another clip was opened meanwhile: this join is no longer wanted.
+      if (superseded()) {
         void this.client.call({ kind: 'releaseClip', clipKey: resultKey });
         return;
       }
       const name = loop ? `${current.name} loop` : `${current.name} → ${thenName}`;
       const { short: summary, long } = describeJoin(answer.transition, answer.motion, boneWeighted, loop);
-      this.ui.summary.textContent = `${name}: ${long}; joined in ${Math.round(roundTripMs)} ms (blendClips ${Math.round(answer.blendMs)} ms in the worker).`;
-      await this.onJoined({ key: resultKey, name, skeleton: current.skeleton, fps: current.fps, motion: answer.motion, transition: answer.transition, summary });
+      const text = `${name}: ${long}; joined in ${Math.round(roundTripMs)} ms (blendClips ${Math.round(answer.blendMs)} ms in the worker).`;
+      const clip = { key: resultKey, name, skeleton: current.skeleton, fps: current.fps, pick, motion: answer.motion, transition: answer.transition, summary };
+      joined = { clip, text };
     } catch (error) {
-      this.fail(error);
+      if (!superseded()) this.fail(error);
     } finally {
       this.joining = false;
       this.ui.join.disabled = this.current === undefined || !this.available;
     }
+    if (joined === undefined) return;
+    // The join is done; what follows (coding the joined clip) reports its own errors.
+    this.shownJoin = joined.clip.key;
+    this.ui.summary.textContent = joined.text;
+    await this.onJoined(joined.clip).catch(this.showError);
   }
 
   private fail(error: unknown): void {

@@ -128,7 +128,7 @@ export function startPlayground(root: Document): void {
   const crowd = new CrowdPanel(ui.crowd, client, asRigged, showError);
   const allocation = new AllocationPanel(ui.allocation, client);
   const streaming = new StreamingPanel(ui.streaming, client, asRigged, showError);
-  const blend = new BlendPanel(ui.blend, client, busy, showJoined, showError);
+  const blend = new BlendPanel(ui.blend, client, busy, () => pickCount, showJoined, showError);
   const primitiveDb = new PrimitiveDbPanel(ui.codecNotice, client, () => libraryIndex, () => {
     if (controls) void evaluate(controls.current(), performance.now()).catch(showError);
   });
@@ -143,13 +143,7 @@ export function startPlayground(root: Document): void {
     }
     ui.clipSelect.append(group);
     ui.clipSelect.disabled = false;
-    blend.setCandidates([...clipsByKey.values()].map((c) => ({ clip: c, skeleton: skeletonOf(c.key) })));
-  }
-
-  /** The ASF a library clip's motion is read with: clips sharing it share a skeleton. */
-  function skeletonOf(key: string): string | undefined {
-    const entry = libraryIndex?.clips.find((c) => `data:${c.id}` === key);
-    return entry !== undefined && 'asf' in entry.files ? entry.files.asf : undefined;
+    blend.setCandidates([...clipsByKey.values()]);
   }
 
   async function openClip(key: string): Promise<void> {
@@ -166,6 +160,11 @@ export function startPlayground(root: Document): void {
         `Parsing ${clip.label}…`,
         client.call({ kind: 'loadClip', clipKey: key, source, rig: true }, 'load'),
       );
+      if (pick !== pickCount) {
+        // A later pick or join is on screen (or coming): this one is no longer wanted.
+        if (key !== loaded?.key) void client.call({ kind: 'releaseClip', clipKey: key });
+        return;
+      }
     } catch (error) {
       if (error instanceof StaleRequestError || pick !== pickCount) return;
       // The previous clip stays on screen and selected; the message says what was wrong.
@@ -173,12 +172,17 @@ export function startPlayground(root: Document): void {
       setStatus(loaded ? `Could not open ${clip.label}; still showing ${loaded.name}.` : `Could not open ${clip.label}. No clip open.`);
       throw new Error(`Could not open ${clip.label}: ${error instanceof Error ? error.message : String(error)}`);
     }
-    await showClip({ key, name: motion.info.name, skeleton: skeletonOf(key) }, motion, clip.fps ?? motion.frameRate);
+    await showClip({ key, name: motion.info.name, skeleton: clip.skeleton }, motion, clip.fps ?? motion.frameRate);
   }
 
   /** A joined clip (blend-panel.ts) becomes the clip on screen, listed as such until the next pick. */
   async function showJoined(joined: JoinedClip): Promise<void> {
-    pickCount++; // a pick still being read would replace the join it preceded
+    if (joined.pick !== pickCount) {
+      // A clip was picked after Join was pressed: the pick wins.
+      void client.call({ kind: 'releaseClip', clipKey: joined.key });
+      return;
+    }
+    pickCount++; // and a pick made before Join, still being read, gives way to it
     clearError();
     removeJoinedOption();
     const group = root.createElement('optgroup');
@@ -198,6 +202,7 @@ export function startPlayground(root: Document): void {
   async function showClip(next: NonNullable<typeof loaded>, motion: SkeletonMotion, fps: number): Promise<void> {
     const { key } = next;
     if (next.joined === undefined) removeJoinedOption();
+    ui.clipSelect.value = key;
     sweepAbort?.abort(); // a sweep belongs to the clip it started on
     if (loaded !== undefined && loaded.key !== key) void client.call({ kind: 'releaseClip', clipKey: loaded.key });
     loaded = next;
@@ -343,6 +348,8 @@ export function startPlayground(root: Document): void {
       figure.style.opacity = '';
     }
     ui.figures.cr.textContent = formatRatio(report.cr);
+    // Which encode these are (tests wait on it; the picture and its figures arrive apart).
+    ui.figures.cr.dataset.report = `${report.codec} ${JSON.stringify(report.params)}`;
     ui.figures.kbps.textContent = formatKbps(report.kbps);
     ui.figures.errMean.textContent = formatCm(report.pos_err_mean_cm);
     ui.figures.errMax.textContent = formatCm(report.pos_err_max_cm);
