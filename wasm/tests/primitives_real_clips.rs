@@ -301,11 +301,11 @@ fn table_5_1(limb_scaling: &str) -> Totals {
 
 #[test]
 fn untrained_clips_at_et_0_01() {
-    // Measured 2026-12-13: 21.5:1 at 0.56 cm with the thesis's thresholds, 33.1:1 at 0.69 cm
-    // with limb_scaling = 4. The target (35:1) is not reached; see the closing note.
+    // Measured 2026-12-13 (layout 3): 23.8:1 at 0.55 cm with the thesis's thresholds, 36.4:1
+    // at 0.68 cm with limb_scaling = 4. The 35:1 is reached only with limb scaling.
     let thesis = table_5_1("1");
     assert!(thesis.pos_err_mean_cm <= 1.0, "mean error {} cm", thesis.pos_err_mean_cm);
-    assert!(thesis.cr > 19.0, "total CR {}", thesis.cr);
+    assert!(thesis.cr > 22.0, "total CR {}", thesis.cr);
     let scaled = table_5_1("4");
     assert!(scaled.pos_err_mean_cm <= 1.0, "mean error {} cm", scaled.pos_err_mean_cm);
     assert!(scaled.cr > 1.35 * thesis.cr, "limb scaling: {} vs {}", scaled.cr, thesis.cr);

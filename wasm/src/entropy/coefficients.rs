@@ -168,20 +168,20 @@ fn signed(magnitude: u64, negative: bool) -> Option<i32> {
 
 /// Adaptive Exp-Golomb code of a `u64 < 2^63` (see the module docs).
 #[derive(Clone, Copy)]
-struct ExpGolomb {
+pub(crate) struct ExpGolomb {
     prefix: [Context; EXPONENTS],
     suffix: [[Context; MODELLED_SUFFIX_BITS]; EXPONENTS],
 }
 
 impl ExpGolomb {
-    fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Self {
             prefix: [Context::new(); EXPONENTS],
             suffix: [[Context::new(); MODELLED_SUFFIX_BITS]; EXPONENTS],
         }
     }
 
-    fn encode(&mut self, encoder: &mut BinaryEncoder, value: u64) {
+    pub(crate) fn encode(&mut self, encoder: &mut BinaryEncoder, value: u64) {
         let shifted = value.saturating_add(1);
         let exponent = (63 - shifted.leading_zeros()) as usize;
         for ctx in self.prefix.iter_mut().take(exponent) {
@@ -204,7 +204,7 @@ impl ExpGolomb {
         }
     }
 
-    fn decode(&mut self, decoder: &mut BinaryDecoder) -> Result<u64> {
+    pub(crate) fn decode(&mut self, decoder: &mut BinaryDecoder) -> Result<u64> {
         let mut exponent = 0;
         while self.prefix.get_mut(exponent).is_some_and(|ctx| decoder.decode_bit(ctx)) {
             exponent += 1;

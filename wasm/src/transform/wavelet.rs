@@ -105,7 +105,7 @@ pub(crate) fn scale(band: &mut [f64], factor: f64) {
 }
 
 /// Input length of each level, finest first.
-fn level_lengths(len: usize, levels: usize) -> Vec<usize> {
+pub(crate) fn level_lengths(len: usize, levels: usize) -> Vec<usize> {
     let mut lengths = Vec::new();
     let mut n = len;
     while n >= 2 && lengths.len() < levels {

@@ -22,7 +22,7 @@
 //! Joints are matched to the database by name. A joint without primitives (27 of the 31 of a
 //! cgspeed BVH skeleton, whose names differ from CMU's ASF names) is coded against the
 //! per-segment constant base alone — residual-only coding; it still meets its threshold
-//! (measured in `tests/primitives_real_clips.rs`: 131_01 36.1:1, 94_01 35.5:1 at Et = 0.01).
+//! (measured in `tests/primitives_real_clips.rs`: 131_01 38.3:1, 94_01 37.9:1 at Et = 0.01).
 //! The codec fails only when no database is given at all, or a different one than the
 //! stream was encoded with (the stream stores the database's crc32).
 //!
@@ -32,6 +32,7 @@
 //! the one before it (the decoder refuses anything else with [`Error::Unsupported`]);
 //! random access means decoding from the stream's start, which takes ≈ 10 µs per frame.
 
+pub mod band_model;
 pub mod base;
 pub mod database;
 pub mod kmeans;
@@ -61,11 +62,12 @@ use resample::{resample, NORMALISED_FRAMES};
 use residual::{Decoding, Residual, Target};
 use segmentation::Segmentation;
 use std::sync::Arc;
-use stream_models::{deinterleave, interleave, StreamModels};
+use stream_models::StreamModels;
 
-/// Version of this codec's parameter blob and segment layout (1: segments coded
-/// independently, without the previous-segment bases; no longer decoded).
-const LAYOUT_VERSION: u8 = 2;
+/// Version of this codec's parameter blob and segment layout. Older ones are no longer
+/// decoded: 1 coded segments independently, without the previous-segment bases; 2 run-length
+/// coded the residual coefficients.
+const LAYOUT_VERSION: u8 = 3;
 /// Segments are never cut closer than this to their start (thesis: 15 frames).
 pub const MIN_SEGMENT_FRAMES: usize = 15;
 /// Largest `max_segment` accepted (and the decoder's guard on segment length).
@@ -168,9 +170,9 @@ impl Codec for PrimitivesCodec {
                 }
                 residuals.extend(choice.residual);
             }
-            let bands: Vec<&[i32]> =
-                residuals.iter().flat_map(|r| r.coefficients.chunks_exact(n)).collect();
-            models.rotation.encode(&mut encoder, &interleave(&bands, n));
+            for residual in &residuals {
+                models.residuals.encode(&mut encoder, residual, n);
+            }
             let mut translation = Vec::new();
             for block in root::blocks(n) {
                 for (c, &channel) in layout.translations.iter().enumerate() {
@@ -212,7 +214,7 @@ impl Codec for PrimitivesCodec {
         if version < LAYOUT_VERSION {
             return Err(Error::Unsupported {
                 what: format!(
-                    "primitives stream layout {version} (written before segments were coded in order); encode the clip again"
+                    "primitives stream layout {version} (older than this decoder's {LAYOUT_VERSION}); encode the clip again"
                 ),
             });
         }
@@ -527,11 +529,12 @@ impl SegmentDecoder for PrimitivesDecoder {
             let has_tail = self.tails.get(j).is_some();
             choices.push(models.decode_joint(&mut decoder, j, has_tail, &joint.name)?);
         }
-        let with_residual = choices.iter().filter(|(_, shift)| shift.is_some()).count();
-        let count = 3 * with_residual * n;
-        let mut bands =
-            deinterleave(&models.rotation.decode(&mut decoder, count)?, 3 * with_residual, n)
-                .into_iter();
+        let residuals = choices
+            .iter()
+            .map(|(_, shift)| {
+                shift.map(|s| models.residuals.decode(&mut decoder, s, n)).transpose()
+            })
+            .collect::<Result<Vec<Option<Residual>>>>()?;
         let blocks: Vec<std::ops::Range<usize>> = root::blocks(n).collect();
         let mut exponents = Vec::with_capacity(blocks.len() * layout.translations.len());
         for _ in &blocks {
@@ -546,19 +549,17 @@ impl SegmentDecoder for PrimitivesDecoder {
         let mut tails = Vec::with_capacity(layout.joints.len());
         let mut shown = Vec::with_capacity(layout.joints.len());
         let smooth_from = if self.settings.smooth { self.shown.as_slice() } else { &[] };
-        for (j, (joint, (base, shift))) in layout.joints.iter().zip(&choices).enumerate() {
+        for (j, ((joint, (base, _)), residual)) in
+            layout.joints.iter().zip(&choices).zip(&residuals).enumerate()
+        {
             let base = base.rotations(n, layout.joint_primitives(j), self.tails.get(j));
-            let mut rotations = match shift {
-                Some(shift) => {
-                    let coefficients: Vec<i32> = bands.by_ref().take(3).flatten().collect();
-                    let residual = Residual { shift: *shift, coefficients };
-                    residual::reconstruct(
-                        &base,
-                        &residual,
-                        layout.thresholds[j],
-                        joint.euler_frame(),
-                    )
-                }
+            let mut rotations = match residual {
+                Some(residual) => residual::reconstruct(
+                    &base,
+                    residual,
+                    layout.thresholds[j],
+                    joint.euler_frame(),
+                ),
                 None => base,
             };
             tails.push(tail_of(&rotations));

@@ -7,7 +7,7 @@
 //!   CDF 9/7 ([`Cdf97`]; fewer levels when n is short). Coding at the segment's own length
 //!   rather than the 16 normalised frames keeps every frame reachable, so the threshold can
 //!   always be met. (Coding the 16 normalised frames and stretching them back, as the thesis
-//!   describes, measured 22.6:1 against 21.4:1 on the 13 untrained shared AMC clips at
+//!   describes, measured 22.6:1 against 21.4:1 (layout 2) on the 13 untrained shared AMC clips at
 //!   Et = 0.01, with the same mean error but a worst joint error of 10.4 cm against 5.6 cm:
 //!   most segments are 15–24 frames, so normalising saves little and its error is unbounded.)
 //! - Quantisation: uniform, step = T / 2^s for the joint threshold T and a shift s the encoder

@@ -7,11 +7,11 @@
 //! joint had last segment), the primitive index for the primitive kinds (a per-joint tree, so
 //! a joint's favourite primitives get cheap), the constant's three components for a constant
 //! base, the residual code (0 = none, shift + 1; conditioned on the joint's last code); then
-//! every residual coefficient position-major (coefficient 0 of every residual band, then
-//! coefficient 1, …: the coarse bands come first and the fine bands' zeros form long runs);
-//! then per translation block and channel the step exponent as a difference from the
-//! channel's previous one; then the translation coefficients.
+//! the coefficients of every joint's residual in joint order ([`BandModel`]); then per
+//! translation block and channel the step exponent as a difference from the channel's
+//! previous one; then the translation coefficients.
 
+use super::band_model::BandModel;
 use super::base::{Base, KINDS};
 use super::residual::MAX_SHIFT;
 use crate::entropy::binary::{BinaryDecoder, BinaryEncoder};
@@ -32,7 +32,7 @@ pub struct StreamModels {
     residual_codes: SymbolModel,
     last_codes: Vec<usize>,
     constants: CoefficientModel,
-    pub rotation: CoefficientModel,
+    pub residuals: BandModel,
     exponents: CoefficientModel,
     last_exponents: Vec<i32>,
     pub translation: CoefficientModel,
@@ -50,7 +50,7 @@ impl StreamModels {
             residual_codes: SymbolModel::new(RESIDUAL_CODES, RESIDUAL_STATES),
             last_codes: vec![0; joints],
             constants: CoefficientModel::new(),
-            rotation: CoefficientModel::new(),
+            residuals: BandModel::new(),
             exponents: CoefficientModel::new(),
             last_exponents: vec![0; translation_channels],
             translation: CoefficientModel::new(),
@@ -132,16 +132,6 @@ impl StreamModels {
     }
 }
 
-/// Position-major order of equal-length bands: element p of every band, for p = 0, 1, ….
-pub fn interleave(bands: &[&[i32]], n: usize) -> Vec<i32> {
-    (0..n).flat_map(|p| bands.iter().map(move |band| band[p])).collect()
-}
-
-/// Inverse of [`interleave`]: `count` bands of `n` from position-major `values`.
-pub fn deinterleave(values: &[i32], count: usize, n: usize) -> Vec<Vec<i32>> {
-    (0..count).map(|b| (0..n).map(|p| values[p * count + b]).collect()).collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -176,9 +166,6 @@ mod tests {
                 assert_eq!(e, -100 + 7 * segment + c as i32);
             }
         }
-        let bands: [&[i32]; 2] = [&[1, 2, 3], &[4, 5, 6]];
-        assert_eq!(interleave(&bands, 3), vec![1, 4, 2, 5, 3, 6]);
-        assert_eq!(deinterleave(&[1, 4, 2, 5, 3, 6], 2, 3), vec![vec![1, 2, 3], vec![4, 5, 6]]);
     }
 
     #[test]
