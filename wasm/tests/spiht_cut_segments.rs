@@ -110,12 +110,6 @@ fn damaged_packets_decode_or_give_typed_errors() {
     for cut in (0..source.len()).step_by((source.len() / 97).max(1)) {
         let _ = truncate_stream_segment(&source[..cut], 0, 10);
     }
-    let wavelet = stream::encode_clip(
-        &clip,
-        "wavelet",
-        &codec_by_name("wavelet").unwrap().params(&[]).unwrap(),
-        &Resources::default(),
-    )
-    .unwrap();
+    let wavelet = common::encode_with_defaults(&clip, "wavelet");
     assert!(matches!(truncate_stream_segment(&wavelet, 0, 10), Err(Error::Unsupported { .. })));
 }

@@ -206,13 +206,7 @@ fn damaged_and_cut_streams_give_typed_errors() {
     for cut in (0..bytes.len()).step_by((bytes.len() / 97).max(1)) {
         let _ = truncate_stream(&bytes[..cut], RateTarget::Kbps(2.0));
     }
-    let wavelet = stream::encode_clip(
-        &clip,
-        "wavelet",
-        &codec_by_name("wavelet").unwrap().params(&[]).unwrap(),
-        &Resources::default(),
-    )
-    .unwrap();
+    let wavelet = common::encode_with_defaults(&clip, "wavelet");
     assert!(matches!(
         truncate_stream(&wavelet, RateTarget::Kbps(2.0)),
         Err(Error::Unsupported { .. })

@@ -5,7 +5,7 @@
 //! so a green run always means the real clips were checked.
 #![allow(dead_code)] // each test crate uses a different subset
 
-use mocap_codec::codec::{stream, Resources};
+use mocap_codec::codec::{codec_by_name, stream, Resources};
 use mocap_codec::model::Clip;
 use mocap_codec::parse::{load_clip, LoadOptions};
 use mocap_codec::Error;
@@ -78,6 +78,12 @@ pub fn all_shared_clips() -> Vec<String> {
     }
     clips.sort();
     clips
+}
+
+/// `clip` encoded by `codec` with its default parameters (no resources).
+pub fn encode_with_defaults(clip: &Clip, codec: &str) -> Vec<u8> {
+    let params = codec_by_name(codec).and_then(|c| c.params(&[])).expect("known codec");
+    stream::encode_clip(clip, codec, &params, &Resources::default()).expect("encodes")
 }
 
 /// Every sampled truncation of a stream must fail to decode, and every sampled single-byte flip
