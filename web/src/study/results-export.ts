@@ -2,20 +2,10 @@
  * Export of trial records: one flat row per trial as CSV (RFC 4180 quoting) or JSON. The
  * analysis page reads both back with `parseResults`.
  */
+import { NUMERIC_COLUMNS, RESULT_COLUMNS } from './record-schema.ts';
 import type { TrialRecord } from './study-records.ts';
 
-export const RESULT_COLUMNS: readonly (keyof TrialRecord)[] = [
-  'trialId', 'sessionKey', 'sequence', 'participant', 'protocolId', 'protocolHash', 'trial', 'block', 'index',
-  'procedure', 'track', 'caseId', 'condition', 'method', 'run', 'clip', 'clipFile', 'codec', 'knob', 'knobValue',
-  'level', 'params', 'cr', 'referenceSide', 'response', 'correct', 'scoreA', 'scoreB', 'scoreReference', 'scoreTest',
-  'difference', 'score', 'rtMs', 'levelAfter', 'reversals', 'thresholdAfter', 'refreshHz', 'frames', 'droppedFrames',
-  'longestFrameMs', 'presentationMs', 'presentedAt', 'respondedAt', 'recruitment',
-];
-
-const NUMERIC = new Set<keyof TrialRecord>([
-  'sequence', 'index', 'knobValue', 'level', 'cr', 'scoreA', 'scoreB', 'scoreReference', 'scoreTest', 'difference',
-  'score', 'rtMs', 'levelAfter', 'reversals', 'thresholdAfter', 'refreshHz', 'frames', 'droppedFrames', 'longestFrameMs', 'presentationMs',
-]);
+export { RESULT_COLUMNS };
 
 function csvField(value: unknown): string {
   if (value === null || value === undefined) return '';
@@ -81,7 +71,7 @@ export function parseResults(text: string): TrialRecord[] {
         const key = name as keyof TrialRecord;
         if (cell === '') record[name] = null;
         else if (key === 'correct') record[name] = cell === 'true';
-        else if (NUMERIC.has(key)) record[name] = Number(cell);
+        else if (NUMERIC_COLUMNS.has(key)) record[name] = Number(cell);
         else record[name] = cell;
       });
       return record as unknown as TrialRecord;

@@ -1,6 +1,6 @@
 /**
  * `npm run simulate -- …`: the simulator from the command line (run through Vite's module
- * runner by tests/simulate.mjs, since Node 20 cannot load TypeScript itself).
+ * runner by web/run-ts.mjs, since Node 20 cannot load TypeScript itself).
  *
  *   npm run simulate -- thesis-bias                 bias table of the thesis's 2AFC rule
  *   npm run simulate -- run <protocol.json> [--threshold T --slope B --shape weibull|logistic --lapse L --runs N]

@@ -25,6 +25,8 @@ export interface Stimulus {
   /** Crowd layouts: the characters behind, each at its own knob value. */
   crowd: PreparedMotion[];
   fps: number;
+  /** SHA-256 of the primitive database the stimuli were encoded with; null for codecs without one. */
+  databaseSha256: string | null;
 }
 
 export function codecParamsOf(trial: TrialSpec, knobValue = trial.knobValue): CodecParams {

@@ -200,7 +200,7 @@ class StudyApp {
       const timing = this.timer.stop();
       const rtMs = performance.now() - enabledAt;
       this.act(async () => {
-        const record = await this.session.answer(trial, { response, rtMs, timing, presentedAt, cr: stimulus.test.cr });
+        const record = await this.session.answer(trial, { response, rtMs, timing, presentedAt, cr: stimulus.test.cr, databaseSha256: stimulus.databaseSha256 });
         // Practice feedback (protocol training.feedback), shown after the answer is stored.
         if (record !== null && record.block === 'training' && record.correct !== null && this.protocol.training?.feedback === true) {
           status.textContent = record.correct ? 'Correct: that was the original.' : 'Not quite: the other one was the original.';

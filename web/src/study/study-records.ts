@@ -6,6 +6,10 @@ export type Phase = 'consent' | 'instructions' | 'training' | 'trials' | 'break'
 export interface SessionRecord {
   /** `<protocol id>/<participant id>`: the same link resumes the same session. */
   sessionKey: string;
+  /** Random per browser session; names it to a results receiver (upload-wire.ts). */
+  sessionId: string;
+  /** Random secret that proves to the receiver that a batch comes from this session; never exported. */
+  writeKey: string;
   protocolId: string;
   protocolHash: string;
   participant: string;
@@ -84,4 +88,8 @@ export interface TrialRecord {
   presentedAt: string;
   respondedAt: string;
   recruitment: string;
+  /** The browser session that answered (upload-wire.ts `SessionHeader.sessionId`). */
+  sessionId: string;
+  /** SHA-256 (hex) of the primitive database the stimuli were encoded with, when the codec needs one. */
+  databaseSha256: string | null;
 }

@@ -35,6 +35,8 @@ export interface AnswerDetails {
   presentedAt: string;
   /** Compression ratio the stimulus reached (from the codec's report), if known. */
   cr: number | null;
+  /** SHA-256 of the primitive database the stimulus was encoded with, if the codec needs one. */
+  databaseSha256: string | null;
 }
 
 export function sessionKeyOf(protocolId: string, participant: string): string {
@@ -59,6 +61,8 @@ export class StudySession {
     const createdAt = new Date(now()).toISOString();
     const fresh: SessionRecord = {
       sessionKey: key,
+      sessionId: crypto.randomUUID(),
+      writeKey: randomHex(32),
       protocolId: start.protocol.id,
       protocolHash: start.protocolHash,
       participant: start.participant,
@@ -243,8 +247,14 @@ export class StudySession {
       presentedAt: details.presentedAt,
       respondedAt: new Date(this.now()).toISOString(),
       recruitment: JSON.stringify(this.state.recruitment),
+      sessionId: this.state.sessionId,
+      databaseSha256: details.databaseSha256,
     };
   }
+}
+
+function randomHex(bytes: number): string {
+  return [...crypto.getRandomValues(new Uint8Array(bytes))].map((b) => b.toString(16).padStart(2, '0')).join('');
 }
 
 function scoreCorrect(trial: TrialSpec, response: TrialResponse): boolean | null {
