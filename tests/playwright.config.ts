@@ -32,6 +32,8 @@ function devServer(port: number, mocapDataDir: string) {
 
 export default defineConfig({
   testDir: 'e2e',
+  // The study build folder the deployment specs serve (tests/e2e/deploy-helpers.ts).
+  globalSetup: './e2e/global-setup.ts',
   outputDir: path.join(repoRoot, 'test-results', 'playwright'),
   timeout: 90_000,
   expect: { timeout: 30_000 },

@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { compareMethods, dscqsTables, groupThresholds, participantThresholds, ratingTable } from '../../web/src/analysis/results-analysis.ts';
 import { welchTTest } from '../../web/src/analysis/statistics.ts';
-import { RESULT_COLUMNS } from '../../web/src/study/results-export.ts';
+import { RESULT_COLUMNS } from '../../web/src/study/record-schema.ts';
 import type { TrialRecord } from '../../web/src/study/study-records.ts';
 
 let sequence = 0;

@@ -28,12 +28,12 @@ function details(session: StudySession, random: () => number): AnswerDetails {
       : trial.kind === 'dscqs'
         ? { kind: 'dscqs' as const, a: 5, b: 3 }
         : { kind: 'rating' as const, score: 4.5 };
-  return { response, rtMs: 500, timing, presentedAt: new Date().toISOString(), cr: null };
+  return { response, rtMs: 500, timing, presentedAt: new Date().toISOString(), cr: null, databaseSha256: null };
 }
 
 /** Drives a session to the end; `reopenEvery` > 0 closes and reopens it (a reload) that often. */
 async function runToEnd(dbName: string, protocol: Protocol, reopenEvery: number, onReopen?: (s: StudySession) => void) {
-  const start = { protocol, protocolHash: 'h', participant: 'p01', recruitment: { PROLIFIC_PID: 'abc' } };
+  const start = { protocol, protocolHash: 'h', participant: 'p01', recruitment: { PROLIFIC_PID: 'abc' }, uploads: true };
   let store = await StudyStore.open(dbName);
   let session = await StudySession.open(store, start);
   const random = rngFor('observer');
@@ -55,11 +55,12 @@ async function runToEnd(dbName: string, protocol: Protocol, reopenEvery: number,
   }
   const records = await session.trials();
   const thresholds = session.thresholds();
+  const outbox = await store.outbox(session.record.sessionKey);
   store.close();
-  return { records, thresholds };
+  return { records, thresholds, outbox, sessionId: session.record.sessionId };
 }
 
-const stable = (r: TrialRecord) => ({ ...r, presentedAt: '', respondedAt: '' });
+const stable = (r: TrialRecord) => ({ ...r, presentedAt: '', respondedAt: '', sessionId: '' });
 
 describe('study session', () => {
   it('runs the 2AFC flow through every phase and stores one record per trial', async () => {
@@ -82,6 +83,13 @@ describe('study session', () => {
     expect(records[0].recruitment).toBe('{"PROLIFIC_PID":"abc"}');
   });
 
+  it('queues the start, every trial in the same transaction as its record, and the end for upload', async () => {
+    const { records, outbox, sessionId } = await runToEnd('queued', load('test/2afc-fast.json'), 4);
+    expect(outbox.map((e) => e.recordId)).toEqual([`${sessionId}/started`, ...records.map((r) => r.trialId), `${sessionId}/finished`]);
+    for (const [i, r] of records.entries()) expect(outbox[i + 1].record).toEqual({ recordId: r.trialId, kind: 'trial', trial: r });
+    expect(records.every((r) => r.sessionId === sessionId)).toBe(true);
+  });
+
   it('reopened after every few steps it resumes at the same trial and ends with identical records', async () => {
     const protocol = load('test/2afc-fast.json');
     const straight = await runToEnd('a', protocol, 0);
@@ -95,7 +103,7 @@ describe('study session', () => {
   it('ignores an answer to a trial that is no longer on screen', async () => {
     const protocol = load('test/2afc-fast.json');
     const store = await StudyStore.open('double');
-    const session = await StudySession.open(store, { protocol, protocolHash: 'h', participant: 'p', recruitment: {} });
+    const session = await StudySession.open(store, { protocol, protocolHash: 'h', participant: 'p', recruitment: {}, uploads: false });
     await session.acceptConsent();
     await session.continue();
     const trial = session.currentTrial()!;
@@ -133,7 +141,7 @@ describe('time cap and catch trials', () => {
     const protocol = load('rating-wavelet.json');
     let clock = 0;
     const store = await StudyStore.open('cap');
-    const session = await StudySession.open(store, { protocol, protocolHash: 'h', participant: 'p', recruitment: {}, now: () => clock });
+    const session = await StudySession.open(store, { protocol, protocolHash: 'h', participant: 'p', recruitment: {}, uploads: false, now: () => clock });
     await session.acceptConsent();
     await session.continue();
     const random = rngFor('cap');
@@ -156,7 +164,7 @@ describe('time cap and catch trials', () => {
   it('the thesis protocol puts a catch trial at the catch level after every 15 staircase trials', async () => {
     const protocol = load('2afc-staircase-et.json');
     const store = await StudyStore.open('catch');
-    const session = await StudySession.open(store, { protocol, protocolHash: 'h', participant: 'p', recruitment: {} });
+    const session = await StudySession.open(store, { protocol, protocolHash: 'h', participant: 'p', recruitment: {}, uploads: false });
     await session.acceptConsent();
     await session.continue();
     const random = rngFor('catch');

@@ -1,6 +1,4 @@
-/** Entry point of the web app. */
-import { startPlayground } from './playground/playground-page.ts';
-
+/** Entry point of the web app: each page is its own chunk, so a study never downloads the playground. */
 const route = new URLSearchParams(window.location.search);
 if (route.has('study')) {
   // Participant view of a protocol (study-protocols/); builds its own DOM.
@@ -8,5 +6,5 @@ if (route.has('study')) {
 } else if (route.has('results')) {
   void import('./analysis/results-page.ts').then(({ startResultsPage }) => startResultsPage(document));
 } else {
-  startPlayground(document);
+  void import('./playground/playground-page.ts').then(({ startPlayground }) => startPlayground(document));
 }

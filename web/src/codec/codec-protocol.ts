@@ -9,7 +9,9 @@ import type { LinkSettings, PacketOutcome } from '../playground/link-simulation.
 export type ClipSource =
   /** `fps`: the true frame rate when the file's `Frame Time` is wrong (from the clip metadata). */
   | { format: 'bvh'; name: string; bvhText: string; unitCm: number; fps?: number }
-  | { format: 'asf-amc'; name: string; asfText: string; amcText: string; fps: number };
+  | { format: 'asf-amc'; name: string; asfText: string; amcText: string; fps: number }
+  /** A stream of any codec (build folders ship clips as `lossless` streams: exact, skeleton and rate inside). */
+  | { format: 'stream'; name: string; bytes: Uint8Array };
 
 /** A clip ready to draw: world joint positions in cm, frames × joints × 3, Y up. */
 export interface SkeletonMotion {

@@ -319,9 +319,14 @@ function loadedClip(clipKey: string): WasmClip {
 }
 
 function parseClip(codec: CodecModule, source: ClipSource): WasmClip {
-  return source.format === 'bvh'
-    ? codec.Clip.fromBvh(source.name, source.bvhText, source.unitCm, source.fps)
-    : codec.Clip.fromAsfAmc(source.name, source.asfText, source.amcText, source.fps);
+  switch (source.format) {
+    case 'bvh':
+      return codec.Clip.fromBvh(source.name, source.bvhText, source.unitCm, source.fps);
+    case 'asf-amc':
+      return codec.Clip.fromAsfAmc(source.name, source.asfText, source.amcText, source.fps);
+    case 'stream':
+      return codec.decodeStream(source.bytes);
+  }
 }
 
 function toMotion(clip: WasmClip, withRig: boolean): SkeletonMotion {

@@ -6,6 +6,8 @@ import type { ClipSource } from '../codec/codec-protocol.ts';
 import { DEFAULT_AMC_FPS, lookUpMetadata, type ClipMetadataFile } from './clip-metadata.ts';
 import { baseName, pairMotionFiles } from './clip-pairing.ts';
 import type { LibraryIndex, LibraryIndexEntry } from './library-index.ts';
+import { fetchBytes, type ProgressListener } from '../site/fetch-progress.ts';
+import { siteUrl } from '../site/site-manifest.ts';
 
 /** A clip the user can pick: where it came from and how to read it. */
 export interface LibraryClip {
@@ -18,10 +20,13 @@ export interface LibraryClip {
   load(): Promise<ClipSource>;
 }
 
-export const DATA_URL = '/mocap-data/';
+/** Relative to the page, so a build folder works at any sub-path. */
+export const DATA_PATH = 'mocap-data/';
 
+/** The clip listing; a site without one (a playground built with no clips) lists none. */
 export async function fetchLibraryIndex(): Promise<LibraryIndex> {
-  const response = await fetch(`${DATA_URL}index.json`);
+  const response = await fetch(siteUrl(`${DATA_PATH}index.json`), { cache: 'no-cache' });
+  if (response.status === 404) return { dataDir: null, clips: [], message: 'This build has no clips. Drop .bvh or .asf + .amc files onto this page.' };
   if (!response.ok) throw new Error(`clip listing failed: HTTP ${response.status}`);
   return (await response.json()) as LibraryIndex;
 }
@@ -36,7 +41,11 @@ export function libraryClips(index: LibraryIndex): LibraryClip[] {
   }));
 }
 
-async function loadIndexedClip(entry: LibraryIndexEntry): Promise<ClipSource> {
+/** Reads a listed clip; `onBytes` hears the download's progress (build folders' streams). */
+export async function loadIndexedClip(entry: LibraryIndexEntry, onBytes?: ProgressListener): Promise<ClipSource> {
+  if (entry.stream !== undefined) {
+    return { format: 'stream', name: entry.name, bytes: await fetchBytes(DATA_PATH + encodePath(entry.stream.file), onBytes) };
+  }
   if ('bvh' in entry.files) {
     return { format: 'bvh', name: entry.name, bvhText: await fetchText(entry.files.bvh), unitCm: entry.unitCm ?? 1, fps: entry.fps ?? undefined };
   }
@@ -44,9 +53,12 @@ async function loadIndexedClip(entry: LibraryIndexEntry): Promise<ClipSource> {
   return { format: 'asf-amc', name: entry.name, asfText, amcText, fps: entry.fps ?? DEFAULT_AMC_FPS };
 }
 
+function encodePath(relativePath: string): string {
+  return relativePath.split('/').map(encodeURIComponent).join('/');
+}
+
 async function fetchText(relativePath: string): Promise<string> {
-  const url = DATA_URL + relativePath.split('/').map(encodeURIComponent).join('/');
-  const response = await fetch(url);
+  const response = await fetch(siteUrl(DATA_PATH + encodePath(relativePath)));
   if (!response.ok) throw new Error(`${relativePath}: HTTP ${response.status}`);
   return response.text();
 }
@@ -90,7 +102,7 @@ export function droppedClips(files: readonly File[], metadata: ClipMetadataFile)
 }
 
 export async function fetchClipMetadata(): Promise<ClipMetadataFile> {
-  const response = await fetch('/cmu-clip-metadata.json');
+  const response = await fetch(siteUrl('cmu-clip-metadata.json'));
   if (!response.ok) return { clips: {} };
   return (await response.json()) as ClipMetadataFile;
 }

@@ -1,4 +1,4 @@
-/** Shape of `/mocap-data/index.json`, written by the dev server and read by the page. */
+/** Shape of `mocap-data/index.json`, written by the dev server or a build and read by the page. */
 import type { ClipFiles, ClipFormat } from './clip-pairing.ts';
 
 export interface LibraryIndexEntry {
@@ -11,10 +11,15 @@ export interface LibraryIndexEntry {
   fps: number | null;
   /** Centimetres per BVH file unit; null means "use the file's unit as is" (AMC: the ASF says). */
   unitCm: number | null;
+  /**
+   * In a build folder: the clip as a `lossless` stream (bit-exact, skeleton and frame rate
+   * inside), read instead of `files`, which then only name the files it was made from.
+   */
+  stream?: { file: string; bytes: number };
 }
 
 export interface LibraryIndex {
-  /** Absolute path of the served folder, or null when there is none. */
+  /** Absolute path of the served folder; null when there is none, and in build folders. */
   dataDir: string | null;
   clips: LibraryIndexEntry[];
   /** Why there are no clips, and what to do about it. */

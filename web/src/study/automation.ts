@@ -5,6 +5,7 @@
  */
 import type { LiveTrial } from './study-app.ts';
 import type { StudySession } from './study-session.ts';
+import type { UploadSender, UploadStatus } from './upload-sender.ts';
 
 export interface AutomationTrial {
   /** Position among all answered trials, training included (0-based); unique per session. */
@@ -24,10 +25,16 @@ export interface AutomationTrial {
 
 export interface StudyAutomation {
   currentTrial(): AutomationTrial | null;
-  state(): { phase: string; trialsDone: number; thresholdEstimates: Record<string, number | null> };
+  state(): {
+    phase: string;
+    trialsDone: number;
+    thresholdEstimates: Record<string, number | null>;
+    /** The results upload (null when this site has no receiver). */
+    upload: UploadStatus | null;
+  };
 }
 
-export function installAutomation(target: Window, session: StudySession, live: () => LiveTrial | null): void {
+export function installAutomation(target: Window, session: StudySession, live: () => LiveTrial | null, sender: UploadSender | null): void {
   const api: StudyAutomation = {
     currentTrial() {
       const current = live();
@@ -48,7 +55,7 @@ export function installAutomation(target: Window, session: StudySession, live: (
       };
     },
     state() {
-      return { phase: session.phase, trialsDone: session.record.answered, thresholdEstimates: session.thresholds() };
+      return { phase: session.phase, trialsDone: session.record.answered, thresholdEstimates: session.thresholds(), upload: sender?.current() ?? null };
     },
   };
   (target as Window & { __studyAutomation?: StudyAutomation }).__studyAutomation = api;

@@ -1,36 +1,36 @@
 /**
- * The protocols the app can open: every file in study-protocols/, bundled at build time so a
- * static deployment needs no server. Test variants (study-protocols/test/) exist only in
- * development and test builds.
+ * The protocols this site offers, as its `site.json` lists them: a study build folder holds
+ * the ones it was built with (web/deploy/), the dev server every file of study-protocols/ and,
+ * in development and test builds, study-protocols/test/.
  */
+import { siteManifest, siteUrl, type SiteProtocol } from '../site/site-manifest.ts';
 import { protocolHash, validateProtocol, type Protocol } from './protocol.ts';
-
-const files: Record<string, () => Promise<unknown>> = {
-  ...import.meta.glob<unknown>(['../../../study-protocols/*.json', '!**/protocol.schema.json'], { import: 'default' }),
-  // A constant condition, so production bundles do not even contain the test variants.
-  ...(import.meta.env.DEV || import.meta.env.MODE === 'test'
-    ? import.meta.glob<unknown>('../../../study-protocols/test/*.json', { import: 'default' })
-    : {}),
-};
-
-function idOf(path: string): string {
-  return path.replace(/^.*\/study-protocols\//, '').replace(/\.json$/, '').replace(/^test\//, '');
-}
-
-export function protocolIds(): string[] {
-  return Object.keys(files).map(idOf).sort();
-}
 
 export interface LoadedProtocol {
   protocol: Protocol;
   hash: string;
+  /** The manifest entry: where the file is and the database built for it. */
+  site: SiteProtocol;
 }
 
 export async function loadProtocol(id: string): Promise<LoadedProtocol> {
-  const path = Object.keys(files).find((p) => idOf(p) === id);
-  if (path === undefined) throw new Error(`study: no protocol "${id}"; available: ${protocolIds().join(', ')}`);
-  const raw = await files[path]();
+  const { protocols } = await siteManifest();
+  const site = protocols.find((p) => p.id === id);
+  if (site === undefined) {
+    const available = protocols.map((p) => p.id).sort();
+    throw new Error(`study: no protocol "${id}"; available: ${available.length > 0 ? available.join(', ') : '(none in this build)'}`);
+  }
+  const response = await fetch(siteUrl(site.file), { cache: 'no-cache' });
+  if (!response.ok) throw new Error(`${site.file}: HTTP ${response.status}`);
+  let raw: unknown;
+  try {
+    raw = await response.json();
+  } catch (error) {
+    throw new Error(`${site.file} is not JSON: ${error instanceof Error ? error.message : String(error)}`);
+  }
   const result = validateProtocol(raw);
   if (!result.ok) throw new Error(`${id}.json is not a valid protocol:\n${result.errors.join('\n')}`);
-  return { protocol: result.protocol, hash: await protocolHash(raw) };
+  const hash = await protocolHash(raw);
+  if (hash !== site.hash) throw new Error(`${site.file}: its SHA-256 is not the one site.json lists (a half-updated deployment?); reload later`);
+  return { protocol: result.protocol, hash, site };
 }

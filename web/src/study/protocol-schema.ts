@@ -214,16 +214,15 @@ export function protocolSchema(): Record<string, unknown> {
         properties: {
           message: text,
           redirectUrl: { type: 'string', pattern: '^https?://', description: 'Opened after results are stored; {PARAM} placeholders are filled from recruitment params.' },
-          upload: {
-            type: 'object',
-            additionalProperties: false,
-            required: ['kind'],
-            properties: {
-              kind: { enum: ['http', 'jatos'] },
-              url: { type: 'string', pattern: '^(https?://|/)' },
-              retries: { type: 'integer', minimum: 0, maximum: 20, default: 5 },
-            },
-          },
+        },
+      },
+      upload: {
+        type: 'object',
+        additionalProperties: false,
+        required: ['url'],
+        description: 'The results receiver: every trial is sent as soon as it is stored (web/deploy/DEPLOY.md). Relative URLs resolve against the study page, so one build works wherever it is deployed; inside JATOS results go to JATOS instead.',
+        properties: {
+          url: { type: 'string', minLength: 1, maxLength: 2048, pattern: '^(https?://|/|[A-Za-z0-9._~-])', description: 'e.g. "api/records" for `npm run serve:study`.' },
         },
       },
       recruitment: {

@@ -68,8 +68,9 @@ export interface Protocol {
   completion: {
     message: string;
     redirectUrl?: string;
-    upload?: { kind: 'http' | 'jatos'; url?: string; retries?: number };
   };
+  /** The results receiver; see the schema. */
+  upload?: { url: string };
   recruitment?: { params?: string[] };
 }
 

@@ -5,8 +5,6 @@
 import { NUMERIC_COLUMNS, RESULT_COLUMNS } from './record-schema.ts';
 import type { TrialRecord } from './study-records.ts';
 
-export { RESULT_COLUMNS };
-
 function csvField(value: unknown): string {
   if (value === null || value === undefined) return '';
   const text = String(value);

@@ -1,17 +1,34 @@
 /**
- * Produces a trial's stimuli with the WASM codec in the worker during the session: loads each
- * protocol clip once, then encodes+decodes it at the trial's knob value. Results are cached by
- * (clip, codec, params), so preparing the possible next trials while the current one plays
- * makes the next screen instant.
+ * Produces a trial's stimuli with the WASM codec in the worker during the session. `load`
+ * first brings everything the session needs into the worker — the codec, every protocol clip,
+ * the primitive database (from the build folder, or trained here on the dev server) — with
+ * progress for the loading screen, so nothing is downloaded once trials run. Each trial's
+ * clip is then encoded+decoded at its knob value; results are cached by (clip, codec,
+ * params), so preparing the possible next trials while the current one plays makes the next
+ * screen instant.
  */
 import type { CodecClient } from '../codec/codec-client.ts';
 import type { SkeletonMotion } from '../codec/codec-protocol.ts';
 import { buildLibraryDatabase, THESIS_TRAINING_CLIPS } from '../codec/primitive-database.ts';
 import type { CodecParams } from '../codec/wasm-codec.ts';
-import { libraryClips, type LibraryClip } from '../library/clip-library.ts';
-import type { LibraryIndex } from '../library/library-index.ts';
+import { loadIndexedClip } from '../library/clip-library.ts';
+import type { LibraryIndex, LibraryIndexEntry } from '../library/library-index.ts';
+import { fetchBytes, sha256Hex } from '../site/fetch-progress.ts';
+import type { SiteDatabase } from '../site/site-manifest.ts';
 import type { Protocol } from './protocol.ts';
 import type { TrialSpec } from './trial-plan.ts';
+
+/** The loading screen's steps, in order. */
+export type LoadStep = 'codec' | 'clips' | 'database';
+
+/** Progress of `load`: bytes where they are known, and which steps are done. */
+export interface LoadProgress {
+  step: LoadStep;
+  /** Bytes of this step downloaded so far, and expected (null when the site does not say). */
+  bytesDone: number;
+  bytesTotal: number | null;
+  done: boolean;
+}
 
 export interface PreparedMotion {
   motion: SkeletonMotion;
@@ -34,25 +51,54 @@ export function codecParamsOf(trial: TrialSpec, knobValue = trial.knobValue): Co
 }
 
 export class StimulusPreparer {
-  private readonly originals = new Map<string, Promise<{ motion: SkeletonMotion; fps: number }>>();
+  private readonly originals = new Map<string, { motion: SkeletonMotion; fps: number }>();
   private readonly decoded = new Map<string, Promise<PreparedMotion>>();
-  private readonly clipsByFile: Map<string, LibraryClip>;
-  private database: Promise<unknown> | undefined;
+  private readonly entries: Map<string, LibraryIndexEntry>;
+  private databaseSha256: string | null = null;
 
+  /** `database`: the one the build folder ships for this protocol, if any. */
   constructor(
     private readonly client: CodecClient,
     private readonly protocol: Protocol,
     private readonly index: LibraryIndex,
+    private readonly database: SiteDatabase | undefined,
   ) {
-    this.clipsByFile = new Map(libraryClips(index).map((clip) => [clip.key.replace(/^data:/, ''), clip]));
-    const missing = protocol.stimuli.clips.filter((c) => !this.clipsByFile.has(c.file));
+    this.entries = new Map(index.clips.map((entry) => [entry.id, entry]));
+    const missing = protocol.stimuli.clips.filter((c) => !this.entries.has(c.file));
     if (missing.length > 0) {
-      throw new Error(`stimuli.clips: ${missing.map((c) => `"${c.file}"`).join(', ')} not in the data folder (${index.dataDir ?? 'none'})`);
+      throw new Error(`stimuli.clips: ${missing.map((c) => `"${c.file}"`).join(', ')} not in the data folder (${index.dataDir ?? 'this build'})`);
     }
   }
 
-  /** Checks the protocol's codec and knob exist before the participant starts. */
-  async checkCodec(): Promise<void> {
+  /** Loads the codec, every clip and the database; a failure names the step that failed. */
+  async load(onProgress: (progress: LoadProgress) => void): Promise<void> {
+    const tell = (step: LoadStep, bytesDone: number, bytesTotal: number | null, done = false) => onProgress({ step, bytesDone, bytesTotal, done });
+    await runStep('codec', () => this.checkCodec());
+    tell('codec', 0, null, true);
+
+    const clips = this.protocol.stimuli.clips;
+    const sizes = clips.map((c) => this.entries.get(c.file)!.stream?.bytes ?? null);
+    const total = sizes.every((b) => b !== null) ? sizes.reduce((a, b) => a! + b!, 0) : null;
+    const done = clips.map(() => 0);
+    const sum = () => done.reduce((a, b) => a + b, 0);
+    await runStep('clips', () => Promise.all(clips.map(async (clip, i) => {
+      const entry = this.entries.get(clip.file)!;
+      const source = await loadIndexedClip(entry, (bytes) => {
+        done[i] = bytes;
+        tell('clips', sum(), total);
+      });
+      const motion = await this.client.call({ kind: 'loadClip', clipKey: `study:${clip.id}`, source });
+      this.originals.set(clip.id, { motion, fps: entry.fps ?? motion.frameRate });
+    })));
+    tell('clips', sum(), total, true);
+
+    if (this.needsDatabase()) {
+      await runStep('database', () => this.loadDatabase((bytes) => tell('database', bytes, this.database?.bytes ?? null)));
+      tell('database', this.database?.bytes ?? 0, this.database?.bytes ?? null, true);
+    }
+  }
+
+  private async checkCodec(): Promise<void> {
     const codecs = await this.client.call({ kind: 'listCodecs' });
     const codec = codecs.find((c) => c.name === this.protocol.stimuli.codec);
     if (codec === undefined) {
@@ -61,47 +107,34 @@ export class StimulusPreparer {
     if (!codec.params.some((p) => p.name === this.protocol.stimuli.knob)) {
       throw new Error(`stimuli.knob: codec "${codec.name}" has no parameter "${this.protocol.stimuli.knob}"`);
     }
-    await this.primitiveDatabase();
   }
 
-  /**
-   * Trains the protocol's primitive database in the worker once (the `primitives` codec cannot
-   * encode without one); other codecs need nothing. A failure is retried on the next call.
-   */
-  private primitiveDatabase(): Promise<unknown> {
+  /** The `primitives` codec cannot encode without a database; other codecs need none. */
+  private needsDatabase(): boolean {
     const { codec, primitiveDatabase } = this.protocol.stimuli;
-    if (codec !== 'primitives' && primitiveDatabase === undefined) return Promise.resolve();
-    if (this.database === undefined) {
-      const training = primitiveDatabase?.training ?? THESIS_TRAINING_CLIPS;
-      const pending = buildLibraryDatabase(this.client, this.index, training).catch((error: unknown) => {
-        this.database = undefined;
-        throw new Error(`stimuli.primitiveDatabase: ${error instanceof Error ? error.message : String(error)}`);
-      });
-      this.database = pending;
+    return codec === 'primitives' || primitiveDatabase !== undefined;
+  }
+
+  /** The build's database (checked against its SHA-256), or, on the dev server, one trained here. */
+  private async loadDatabase(onBytes: (bytes: number) => void): Promise<void> {
+    if (this.database !== undefined) {
+      const bytes = await fetchBytes(this.database.file, onBytes);
+      const sha256 = await sha256Hex(bytes);
+      if (sha256 !== this.database.sha256) throw new Error(`${this.database.file}: the download is damaged (SHA-256 ${sha256.slice(0, 12)}…, expected ${this.database.sha256.slice(0, 12)}…)`);
+      await this.client.call({ kind: 'loadPrimitiveDatabase', bytes });
+      this.databaseSha256 = sha256;
+      return;
     }
-    return this.database;
+    const training = this.protocol.stimuli.primitiveDatabase?.training ?? THESIS_TRAINING_CLIPS;
+    const { bytes } = await buildLibraryDatabase(this.client, this.index, training);
+    this.databaseSha256 = await sha256Hex(bytes);
   }
 
   prepare(trial: TrialSpec): Promise<Stimulus> {
-    return Promise.all([
-      this.original(trial.clip),
-      this.decode(trial, trial.knobValue),
-      Promise.all(trial.crowd.map((m) => this.decode(trial, m.knobValue))),
-    ]).then(([original, test, crowd]) => ({ original: original.motion, test, crowd, fps: original.fps }));
-  }
-
-  private original(clipId: string): Promise<{ motion: SkeletonMotion; fps: number }> {
-    let pending = this.originals.get(clipId);
-    if (pending === undefined) {
-      const file = this.protocol.stimuli.clips.find((c) => c.id === clipId)!.file;
-      const clip = this.clipsByFile.get(file)!;
-      pending = clip
-        .load()
-        .then((source) => this.client.call({ kind: 'loadClip', clipKey: `study:${clipId}`, source }))
-        .then((motion) => ({ motion, fps: clip.fps ?? motion.frameRate }));
-      this.originals.set(clipId, pending);
-    }
-    return pending;
+    const original = this.originals.get(trial.clip);
+    if (original === undefined) return Promise.reject(new Error(`stimuli: clip "${trial.clip}" was not loaded (load() first)`));
+    return Promise.all([this.decode(trial, trial.knobValue), Promise.all(trial.crowd.map((m) => this.decode(trial, m.knobValue)))])
+      .then(([test, crowd]) => ({ original: original.motion, test, crowd, fps: original.fps, databaseSha256: this.databaseSha256 }));
   }
 
   private decode(trial: TrialSpec, knobValue: number): Promise<PreparedMotion> {
@@ -109,8 +142,7 @@ export class StimulusPreparer {
     const key = JSON.stringify([trial.clip, trial.codec, Object.entries(params).sort()]);
     let pending = this.decoded.get(key);
     if (pending === undefined) {
-      pending = Promise.all([this.original(trial.clip), this.primitiveDatabase()])
-        .then(() => this.client.call({ kind: 'evaluate', clipKey: `study:${trial.clip}`, codec: trial.codec, params }))
+      pending = this.client.call({ kind: 'evaluate', clipKey: `study:${trial.clip}`, codec: trial.codec, params })
         .then(({ report, decoded }) => ({ motion: decoded, cr: report.cr }))
         .catch((error: unknown) => {
           const reason = error instanceof Error ? error.message : String(error);
@@ -121,5 +153,25 @@ export class StimulusPreparer {
       this.decoded.set(key, pending);
     }
     return pending;
+  }
+}
+
+/** Runs one loading step; its failure names the step. */
+async function runStep(name: LoadStep, work: () => Promise<unknown>): Promise<void> {
+  const what = { codec: 'the codec', clips: 'the motion clips', database: 'the primitive database' }[name];
+  try {
+    await work();
+  } catch (error) {
+    throw new LoadError(name, `Could not load ${what}: ${error instanceof Error ? error.message : String(error)}`);
+  }
+}
+
+/** A failed loading step; the loading screen names it. */
+export class LoadError extends Error {
+  constructor(
+    readonly step: LoadStep,
+    message: string,
+  ) {
+    super(message);
   }
 }

@@ -10,16 +10,20 @@ import { SkeletonView, type CharacterSpec } from '../viewer/skeleton-view.ts';
 import { button, el, paragraphs } from './dom.ts';
 import { FrameTimer } from './frame-timing.ts';
 import type { Page, Protocol } from './protocol.ts';
+import { siteManifest, siteUrl, type SiteManifest } from '../site/site-manifest.ts';
+import { httpTransport } from './http-transport.ts';
+import { LoadingScreen } from './loading-screen.ts';
 import { loadProtocol } from './protocol-library.ts';
 import { download, toCsv, toJson } from './results-export.ts';
-import { uploadResults } from './results-upload.ts';
+import type { ResultsTransport } from './results-transport.ts';
 import { scaleValues, type DscqsParams, type RatingParams } from './rating-params.ts';
-import type { TrialResponse } from './study-records.ts';
+import type { SessionRecord, TrialResponse } from './study-records.ts';
 import { StudySession } from './study-session.ts';
 import { StudyStore } from './study-store.ts';
 import { STUDY_CSS } from './study-styles.ts';
 import { CrowdView } from './stimulus-crowd-view.ts';
-import { StimulusPreparer, type Stimulus } from './stimulus-preparer.ts';
+import { LoadError, StimulusPreparer, type LoadStep, type Stimulus } from './stimulus-preparer.ts';
+import { UploadSender } from './upload-sender.ts';
 import { plannedTestTrials, type TrialSpec } from './trial-plan.ts';
 
 /** Both characters share one colour: nothing on screen hints at which is the original. */
@@ -33,7 +37,19 @@ export interface StudyOptions {
   /** With automation: enable responses without waiting for the presentation. */
   fast: boolean;
   params: URLSearchParams;
+  /** Set when a study platform hosts the page (JATOS): it receives the results and ends the study. */
+  host?: StudyHost;
 }
+
+/** What a hosting platform (jatos.ts) provides instead of the protocol's receiver and redirect. */
+export interface StudyHost {
+  transport(session: SessionRecord): ResultsTransport;
+  /** Ends the study on the platform; `redirectUrl` is the protocol's, placeholders filled. */
+  finish(redirectUrl: string | undefined): void;
+}
+
+/** How long the completion page waits for the last answers to reach the receiver before it offers to go on. */
+const COMPLETION_SEND_MS = 20_000;
 
 export function studyOptions(params: URLSearchParams): StudyOptions {
   const testBuild = import.meta.env.DEV || import.meta.env.MODE === 'test';
@@ -61,33 +77,63 @@ export async function startStudy(document: Document, options: StudyOptions): Pro
   document.body.replaceChildren(root);
   document.title = 'Study';
   const fail = (error: unknown) => {
+    const advice = error instanceof LoadError
+      ? 'Check your internet connection and reload this page. If it keeps failing, contact the researcher.'
+      : null;
     root.replaceChildren(el(document, 'div', { className: 'card' }, [
       el(document, 'h1', { text: 'This study cannot start' }),
       el(document, 'p', { className: 'error', testId: 'study-error', text: error instanceof Error ? error.message : String(error) }),
+      advice === null ? null : el(document, 'p', { className: 'muted', text: advice }),
     ]));
   };
   try {
     if (!/^[A-Za-z0-9_.-]{1,128}$/.test(options.participant)) throw new Error('participant: the link needs &participant=<id> (letters, digits, _ . -)');
-    const { protocol, hash } = await loadProtocol(options.studyId);
+    const [{ protocol, hash, site }, manifest] = await Promise.all([loadProtocol(options.studyId), siteManifest()]);
     const recruitment = Object.fromEntries((protocol.recruitment?.params ?? []).flatMap((name) => {
       const value = options.params.get(name);
       return value === null ? [] : [[name, value]];
     }));
+    const transport = transportFor(manifest, protocol.upload, options.host);
     const store = await StudyStore.open();
-    const session = await StudySession.open(store, { protocol, protocolHash: hash, participant: options.participant, recruitment });
-    const client = new CodecClient();
-    const preparer = new StimulusPreparer(client, protocol, await fetchLibraryIndex());
-    await preparer.checkCodec();
-    const app = new StudyApp(document, root, session, preparer, options);
+    const session = await StudySession.open(store, { protocol, protocolHash: hash, participant: options.participant, recruitment, uploads: transport !== null });
+    const sender = transport === null ? null : new UploadSender(store, () => session.record, transport(session.record));
+    if (sender !== null) {
+      // Answers left unsent by an earlier page go out now; a hidden or closing page sends what is pending once more.
+      sender.kick();
+      document.addEventListener('visibilitychange', () => {
+        if (document.visibilityState === 'hidden') void sender.flush();
+      });
+      window.addEventListener('pagehide', () => void sender.flush());
+    }
+
+    const index = await fetchLibraryIndex();
+    const preparer = new StimulusPreparer(new CodecClient(), protocol, index, site.database);
+    const steps: LoadStep[] = ['codec', 'clips', ...(protocol.stimuli.codec === 'primitives' || protocol.stimuli.primitiveDatabase !== undefined ? ['database' as const] : [])];
+    const clipBytes = protocol.stimuli.clips.map((c) => index.clips.find((e) => e.id === c.file)?.stream?.bytes ?? null);
+    const knownBytes = clipBytes.every((b) => b !== null) ? clipBytes.reduce((a, b) => a! + b!, 0) + (site.database?.bytes ?? 0) : null;
+    const loading = new LoadingScreen(document, root, steps, knownBytes);
+    await preparer.load((progress) => loading.update(progress));
+
+    const app = new StudyApp(document, root, session, preparer, options, sender);
     // The constant condition lets a production build drop the hook's module entirely.
     if ((import.meta.env.DEV || import.meta.env.MODE === 'test') && options.automation) {
       const { installAutomation } = await import('./automation.ts');
-      installAutomation(window, session, () => app.live);
+      installAutomation(window, session, () => app.live, sender);
     }
     await app.render();
   } catch (error) {
     fail(error);
   }
+}
+
+/** Who receives this session's results: the hosting platform, the protocol's receiver, or nobody. */
+function transportFor(manifest: SiteManifest, upload: { url: string } | undefined, host: StudyHost | undefined): ((session: SessionRecord) => ResultsTransport) | null {
+  if (manifest.receiver === 'jatos') {
+    if (host === undefined) throw new Error('site.json: this package runs inside JATOS, but jatos.js is not on the page');
+    return (session) => host.transport(session);
+  }
+  if (manifest.receiver === 'protocol' && upload !== undefined) return (session) => httpTransport(siteUrl(upload.url), session.writeKey);
+  return null;
 }
 
 class StudyApp {
@@ -108,6 +154,7 @@ class StudyApp {
     private readonly session: StudySession,
     private readonly preparer: StimulusPreparer,
     private readonly options: StudyOptions,
+    private readonly sender: UploadSender | null,
   ) {
     this.canvas = el(document, 'canvas', { testId: 'study-canvas' });
     this.grey = el(document, 'div', { className: 'grey-card' });
@@ -142,8 +189,14 @@ class StudyApp {
     }
   }
 
+  /** Runs a session step (it stores before it resolves), hands what it queued to the sender, then shows the next screen. */
   private act(step: () => Promise<void>): void {
-    step().then(() => this.render()).catch((error: unknown) => this.showError(error));
+    step()
+      .then(() => {
+        this.sender?.kick();
+        return this.render();
+      })
+      .catch((error: unknown) => this.showError(error));
   }
 
   private page(page: Page, actions: HTMLElement[]): void {
@@ -330,39 +383,49 @@ class StudyApp {
     if (handler !== null) this.document.addEventListener('keydown', handler);
   }
 
-  /** Stores (and uploads, if configured) before showing the end and redirecting. */
+  /**
+   * The end: every answer is stored here already; waits (a while) for the receiver to have
+   * them all before it ends the study on the platform or redirects, so a participant who
+   * leaves at once still leaves the researcher everything.
+   */
   private async complete(): Promise<void> {
     const d = this.document;
     const p = this.protocol;
     const records = await this.session.trials();
     const status = el(d, 'p', { className: 'muted', testId: 'completion-status', text: 'Your answers are stored on this device.' });
     const fileBase = `${p.id}-${this.session.record.participant}`;
-    this.root.replaceChildren(el(d, 'div', { className: 'card' }, [
-      el(d, 'h1', { text: 'Done' }),
-      el(d, 'p', { text: p.completion.message }),
-      status,
-      el(d, 'div', { className: 'controls' }, [
-        button(d, 'Download CSV', 'export-csv', () => download(d, `${fileBase}.csv`, toCsv(records), 'text/csv')),
-        button(d, 'Download JSON', 'export-json', () => download(d, `${fileBase}.json`, toJson(records), 'application/json')),
-      ]),
-    ]));
-    const upload = p.completion.upload;
-    if (upload !== undefined && this.session.record.uploadedAt === null) {
-      status.textContent = 'Uploading your answers…';
-      try {
-        await uploadResults(upload, { sessionKey: this.session.record.sessionKey, protocolId: p.id, protocolHash: this.session.record.protocolHash, records });
-        await this.session.markUploaded();
-      } catch (error) {
-        status.textContent = `Upload failed (${error instanceof Error ? error.message : String(error)}). Your answers are still stored here; reload this page to retry, or download them and send the file.`;
-        return;
+    const controls = el(d, 'div', { className: 'controls' }, [
+      button(d, 'Download CSV', 'export-csv', () => download(d, `${fileBase}.csv`, toCsv(records), 'text/csv')),
+      button(d, 'Download JSON', 'export-json', () => download(d, `${fileBase}.json`, toJson(records), 'application/json')),
+    ]);
+    this.root.replaceChildren(el(d, 'div', { className: 'card' }, [el(d, 'h1', { text: 'Done' }), el(d, 'p', { text: p.completion.message }), status, controls]));
+    const recruitment = this.session.record.recruitment;
+    const redirectUrl = p.completion.redirectUrl?.replace(/\{([A-Za-z0-9_]+)\}/g, (_, name: string) => encodeURIComponent(recruitment[name] ?? ''));
+    const finish = () => {
+      if (this.options.host !== undefined) this.options.host.finish(redirectUrl);
+      else if (redirectUrl !== undefined) window.location.assign(redirectUrl);
+    };
+    const sender = this.sender;
+    if (sender === null) return finish();
+    status.textContent = 'Sending your answers…';
+    if (await sender.drain(COMPLETION_SEND_MS)) {
+      status.textContent = 'Your answers are stored and sent.';
+      return finish();
+    }
+    const { pending, lastError, state } = sender.current();
+    status.textContent = state === 'stopped'
+      ? `Your answers could not be sent (${lastError}). They are stored on this device: please download them and send the file to the researcher.`
+      : `${pending} of your answers are not sent yet (${lastError ?? 'still trying'}). Keep this page open and they will be sent; or download them and send the file to the researcher.`;
+    const onward = button(d, 'Continue', 'completion-continue', finish);
+    controls.append(onward);
+    const stop = sender.onChange((now) => {
+      if (now.pending === 0 && now.state === 'idle') {
+        stop();
+        status.textContent = 'Your answers are stored and sent.';
+        onward.remove();
+        finish();
       }
-    }
-    if (upload !== undefined) status.textContent = 'Your answers are stored and uploaded.';
-    if (p.completion.redirectUrl !== undefined) {
-      const recruitment = this.session.record.recruitment;
-      const target = p.completion.redirectUrl.replace(/\{([A-Za-z0-9_]+)\}/g, (_, name: string) => encodeURIComponent(recruitment[name] ?? ''));
-      window.location.assign(target);
-    }
+    });
   }
 }
 

@@ -21,7 +21,6 @@ export interface SessionRecord {
   plan: PlanState;
   /** Trials answered so far, training included; the next record's sequence number. */
   answered: number;
-  uploadedAt: string | null;
   /** When the first test trial was answered (ms since epoch); the time cap counts from here. */
   testStartedMs: number | null;
 }

@@ -7,7 +7,8 @@
  */
 import type { Protocol } from './protocol.ts';
 import type { FrameTiming, Phase, SessionRecord, TrialRecord, TrialResponse } from './study-records.ts';
-import type { StudyStore } from './study-store.ts';
+import type { OutboxEntry, StudyStore } from './study-store.ts';
+import type { SessionEventName } from './upload-wire.ts';
 import {
   advancePlan,
   initialPlanState,
@@ -24,6 +25,8 @@ export interface SessionStart {
   protocolHash: string;
   participant: string;
   recruitment: Record<string, string>;
+  /** Queue every trial and milestone for a results receiver (upload-sender.ts sends them). */
+  uploads: boolean;
   /** Wall clock in ms; injectable so tests can run past a time cap. */
   now?: () => number;
 }
@@ -49,6 +52,7 @@ export class StudySession {
     private readonly ctx: PlanContext,
     private state: SessionRecord,
     private readonly now: () => number,
+    private readonly uploads: boolean,
   ) {}
 
   /** Resumes the session of this protocol and participant, or starts one. */
@@ -57,7 +61,7 @@ export class StudySession {
     const ctx = { protocol: start.protocol, participant: start.participant };
     const now = start.now ?? Date.now;
     const saved = await store.session(key);
-    if (saved !== undefined) return new StudySession(store, ctx, saved, now);
+    if (saved !== undefined) return new StudySession(store, ctx, saved, now, start.uploads);
     const createdAt = new Date(now()).toISOString();
     const fresh: SessionRecord = {
       sessionKey: key,
@@ -73,11 +77,11 @@ export class StudySession {
       instructionPage: 0,
       plan: initialPlanState(start.protocol),
       answered: 0,
-      uploadedAt: null,
       testStartedMs: null,
     };
-    await store.saveSession(fresh);
-    return new StudySession(store, ctx, fresh, now);
+    const session = new StudySession(store, ctx, fresh, now, start.uploads);
+    await store.saveSession(fresh, session.queued(event('started', fresh, createdAt)));
+    return session;
   }
 
   get record(): Readonly<SessionRecord> {
@@ -150,13 +154,11 @@ export class StudySession {
       updatedAt: record.respondedAt,
       testStartedMs,
     };
-    await this.store.saveTrial(record, next);
+    const queued: OutboxEntry[] = [{ recordId: record.trialId, sessionKey: next.sessionKey, order: record.sequence, record: { recordId: record.trialId, kind: 'trial', trial: record } }];
+    if (next.phase === 'completion') queued.push(event('finished', next, record.respondedAt));
+    await this.store.saveTrial(record, next, this.queued(...queued));
     this.state = next;
     return record;
-  }
-
-  async markUploaded(): Promise<void> {
-    await this.transition({ uploadedAt: new Date(this.now()).toISOString() });
   }
 
   trials(): Promise<TrialRecord[]> {
@@ -197,8 +199,14 @@ export class StudySession {
 
   private async transition(change: Partial<SessionRecord>): Promise<void> {
     const next = { ...this.state, ...change, updatedAt: new Date(this.now()).toISOString() };
-    await this.store.saveSession(next);
+    const finished = next.phase === 'completion' && this.state.phase !== 'completion';
+    await this.store.saveSession(next, finished ? this.queued(event('finished', next, next.updatedAt)) : []);
     this.state = next;
+  }
+
+  /** Outbox entries to write with a change, when this session uploads at all. */
+  private queued(...entries: OutboxEntry[]): OutboxEntry[] {
+    return this.uploads ? entries : [];
   }
 
   private recordOf(trial: TrialSpec, details: AnswerDetails, correct: boolean | null, plan: PlanState): TrialRecord {
@@ -251,6 +259,17 @@ export class StudySession {
       databaseSha256: details.databaseSha256,
     };
   }
+}
+
+/** A session milestone's outbox entry; `started` sorts before every trial, `finished` after. */
+function event(name: SessionEventName, session: SessionRecord, at: string): OutboxEntry {
+  const recordId = `${session.sessionId}/${name}`;
+  return {
+    recordId,
+    sessionKey: session.sessionKey,
+    order: name === 'started' ? -1 : Number.MAX_SAFE_INTEGER,
+    record: { recordId, kind: 'event', event: name, at },
+  };
 }
 
 function randomHex(bytes: number): string {
