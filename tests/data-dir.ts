@@ -1,13 +1,18 @@
-/** Where the tests find the shared CMU clips: MOCAP_DATA_DIR, else `<repo>/../shared/mocap`. */
-import { existsSync } from 'node:fs';
+/**
+ * Where the tests find the CMU clips: the project's one data-folder resolution
+ * (web/server/mocap-data-dir.mjs: MOCAP_DATA_DIR, else ../shared/mocap, else the fetch cache).
+ */
 import { fileURLToPath } from 'node:url';
 import path from 'node:path';
+import { resolveDataDir } from '../web/server/mocap-data-dir.mjs';
 
 export const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 
-export const mocapDataDir = path.resolve(repoRoot, process.env.MOCAP_DATA_DIR || path.join('..', 'shared', 'mocap'));
+const resolution = resolveDataDir(repoRoot);
 
-export const hasMocapData = existsSync(mocapDataDir);
+export const mocapDataDir = resolution.dir;
+
+export const hasMocapData = resolution.exists;
 
 export function mocapFile(relative: string): string {
   return path.join(mocapDataDir, relative);

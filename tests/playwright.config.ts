@@ -8,9 +8,10 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { defineConfig } from '@playwright/test';
+import { resolveDataDir } from '../web/server/mocap-data-dir.mjs';
 
 const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
-const dataDir = path.resolve(repoRoot, process.env.MOCAP_DATA_DIR || path.join('..', 'shared', 'mocap'));
+const dataDir = resolveDataDir(repoRoot).dir;
 export const EMPTY_DATA_DIR = path.join(tmpdir(), 'mocap-lab-empty-data');
 mkdirSync(EMPTY_DATA_DIR, { recursive: true });
 

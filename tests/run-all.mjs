@@ -3,9 +3,10 @@
 // Playwright — streaming each runner's output, then closes with one plain line
 // `N passed, N failed` summed over all runners. Exits non-zero if anything failed.
 import { spawn } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync, rmSync } from 'node:fs';
+import { mkdirSync, readFileSync, rmSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { missingDataAdvice, resolveDataDir } from '../web/server/mocap-data-dir.mjs';
 
 const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const wasmDir = path.join(repoRoot, 'wasm');
@@ -14,15 +15,17 @@ const vitestReport = path.join(reportsDir, 'vitest.json');
 const playwrightReport = path.join(reportsDir, 'playwright.json');
 const bin = (name) => path.join(repoRoot, 'node_modules', '.bin', name);
 
-const dataDir = path.resolve(repoRoot, process.env.MOCAP_DATA_DIR || path.join('..', 'shared', 'mocap'));
-if (!existsSync(dataDir)) {
-  const message = `run-all: mocap data folder ${dataDir} is missing (set MOCAP_DATA_DIR).`;
+// The one data-folder resolution (README "Data"); the Rust tests get its answer through MOCAP_DATA_DIR.
+const data = resolveDataDir(repoRoot);
+const dataDir = data.dir;
+if (!data.exists) {
+  const message = `run-all: ${missingDataAdvice(data)}`;
   if (process.env.CI) {
     console.error(`${message} CI needs the real clips.`);
     console.log('0 passed, 1 failed');
     process.exit(1);
   }
-  console.warn(`${message} Tests that need real clips will be skipped.`);
+  console.warn(`${message}\nrun-all: without them the Rust tests fail and the tests that need real clips are skipped.`);
 }
 const env = { ...process.env, MOCAP_DATA_DIR: dataDir };
 

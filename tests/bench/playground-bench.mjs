@@ -27,9 +27,10 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from '@playwright/test';
 import { createServer } from 'vite';
+import { resolveDataDir } from '../../web/server/mocap-data-dir.mjs';
 
 const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
-const dataDir = path.resolve(repoRoot, process.env.MOCAP_DATA_DIR || path.join('..', 'shared', 'mocap'));
+const dataDir = resolveDataDir(repoRoot).dir;
 const PORT = Number(process.env.BENCH_PORT || 5191);
 const TARGET_FRAMES = 5000;
 const MOVES = Number(process.env.MOVES || 12);

@@ -17,13 +17,14 @@ import { run, timed } from './process.mjs';
 import { compareAtErrorLevels, realTimeCharacters } from './summary.mjs';
 import { writeMarkdown } from './report-md.mjs';
 import { writePlotPage } from './plot-html.mjs';
+import { resolveDataDir } from '../../web/server/mocap-data-dir.mjs';
 
 const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 const wasmDir = path.join(repoRoot, 'wasm');
 const outDir = path.join(repoRoot, 'bench-results');
 const tmpDir = path.join(outDir, 'tmp');
 const cli = path.join(wasmDir, 'target', 'release', 'mocap-codec');
-const dataDir = path.resolve(repoRoot, process.env.MOCAP_DATA_DIR || path.join('..', 'shared', 'mocap'));
+const dataDir = resolveDataDir(repoRoot).dir;
 /** Training clips for the primitive database (the thesis trains on 02_02, 61_04, 94_01). */
 const PRIMITIVE_TRAINING = ['asf-amc/02/02_02.amc', 'asf-amc/61/61_04.amc'];
 

@@ -7,6 +7,7 @@ import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 import { SPEED_CLIPS, measureWasmSpeed } from '../../web/src/bench/wasm-speed.js';
+import { resolveDataDir } from '../../web/server/mocap-data-dir.mjs';
 
 const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 
@@ -26,6 +27,6 @@ export async function wasmNodeSpeed({ pkgDir, dataDir, minMs = 300, databaseFile
 
 if (process.argv[1] === fileURLToPath(import.meta.url)) {
   const pkgDir = path.resolve(process.argv[2] ?? path.join(repoRoot, 'wasm', 'pkg'));
-  const dataDir = path.resolve(repoRoot, process.env.MOCAP_DATA_DIR || path.join('..', 'shared', 'mocap'));
+  const dataDir = resolveDataDir(repoRoot).dir;
   console.log(JSON.stringify(await wasmNodeSpeed({ pkgDir, dataDir, databaseFile: process.env.MOCAP_BENCH_DB })));
 }

@@ -134,9 +134,12 @@ describe('data folder', () => {
     const missing = chooseDataDir(repoRoot, { MOCAP_DATA_DIR: path.join(scratch, 'nope') });
     expect(missing.dir).toBeNull();
     expect(missing.message).toMatch(/MOCAP_DATA_DIR=.*nope is not a folder/);
-    const noShared = chooseDataDir(path.join(scratch, 'a', 'repo'), {});
+    // No sibling ../shared/mocap and an empty cache: the page is told to fetch, into the cache.
+    const noShared = chooseDataDir(path.join(scratch, 'a', 'repo'), { XDG_CACHE_HOME: path.join(scratch, 'no-cache') });
     expect(noShared.dir).toBeNull();
-    expect(noShared.message).toMatch(/MOCAP_DATA_DIR/);
+    expect(noShared.message).toMatch(/npm run data -- fetch.*MOCAP_DATA_DIR/);
+    expect(noShared.fetchTarget).toBe(path.join(scratch, 'no-cache', 'mocap-perception-lab'));
+    expect(missing.fetchTarget).toBeUndefined();
   });
 
   it('serves only clip files inside the folder', () => {

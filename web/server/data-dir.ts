@@ -1,32 +1,31 @@
 /**
- * Where the dev server finds mocap clips, and the guard that keeps `/mocap-data/…` requests
- * inside that folder.
+ * Where the dev server finds mocap clips (the resolution of ./mocap-data-dir.mjs, shared with
+ * the tests and benchmarks), and the guard that keeps `/mocap-data/…` requests inside that folder.
  */
 import { existsSync, realpathSync, statSync } from 'node:fs';
 import path from 'node:path';
+import { missingDataAdvice, resolveDataDir } from './mocap-data-dir.mjs';
 
 export interface DataDirChoice {
   /** Absolute path of an existing folder, or null when there is none. */
   dir: string | null;
   /** Why there is no folder; shown to the user. */
   message?: string;
+  /** The folder the page's "Get the CMU sample clips" fills: set when the choice fell to the fetch cache. */
+  fetchTarget?: string;
 }
 
-const HOW_TO =
-  'Set MOCAP_DATA_DIR to a folder of .bvh files or .asf + .amc pairs and restart `npm start`, ' +
-  'or put the clips in ../shared/mocap next to the repo. You can also drop files onto this page.';
+const RESTART = 'Restart `npm start` after changing MOCAP_DATA_DIR. You can also drop files onto this page.';
 
-/** MOCAP_DATA_DIR when set, else `<repo>/../shared/mocap` when it exists. */
+/** MOCAP_DATA_DIR, else `<repo>/../shared/mocap`, else the fetch cache (README "Data"). */
 export function chooseDataDir(repoRoot: string, env: NodeJS.ProcessEnv = process.env): DataDirChoice {
-  const fromEnv = env.MOCAP_DATA_DIR;
-  if (fromEnv !== undefined && fromEnv !== '') {
-    const dir = path.resolve(repoRoot, fromEnv);
-    if (!isDirectory(dir)) return { dir: null, message: `MOCAP_DATA_DIR=${fromEnv} is not a folder. ${HOW_TO}` };
-    return { dir };
+  const found = resolveDataDir(repoRoot, env);
+  const fetchTarget = found.source === 'cache' ? found.dir : undefined;
+  if (found.exists) return { dir: found.dir, fetchTarget };
+  if (found.source === 'MOCAP_DATA_DIR') {
+    return { dir: null, message: `MOCAP_DATA_DIR=${env.MOCAP_DATA_DIR} is not a folder. ${missingDataAdvice(found)} ${RESTART}` };
   }
-  const shared = path.resolve(repoRoot, '..', 'shared', 'mocap');
-  if (isDirectory(shared)) return { dir: shared };
-  return { dir: null, message: `No mocap data folder found. ${HOW_TO}` };
+  return { dir: null, message: `${missingDataAdvice(found)} ${RESTART}`, fetchTarget };
 }
 
 /** Extensions served from the data folder; anything else there stays private. */
@@ -57,12 +56,4 @@ export function resolveInsideDataDir(dataDir: string, urlPath: string): string |
 function isWithin(root: string, candidate: string): boolean {
   const rel = path.relative(root, candidate);
   return rel !== '' && !rel.startsWith('..') && !path.isAbsolute(rel);
-}
-
-function isDirectory(dir: string): boolean {
-  try {
-    return statSync(dir).isDirectory();
-  } catch {
-    return false;
-  }
 }
