@@ -9,11 +9,25 @@ export interface ClipMetadataEntry {
   unitCm?: number;
   /** The cgspeed converter prepended a T-pose frame. */
   tposeFirstFrame?: boolean;
+  /** What a fetched copy must parse to (web/server/cmu-fetch.ts): motion frames, joints per frame. */
+  frames?: number;
+  joints?: number;
+  /** Where a BVH conversion (CMU's site has none) is fetched from, byte-exact at a pinned commit. */
+  source?: { repo: string; commit: string; path: string; md5: string };
+}
+
+export interface SkeletonMetadataEntry {
+  /** Bones + root. */
+  joints: number;
+  /** Sum of the bones' `length`s: tells one subject's skeleton from another's. */
+  boneLengthSum: number;
 }
 
 export interface ClipMetadataFile {
   defaults?: { fps?: number };
   clips: Record<string, ClipMetadataEntry>;
+  /** Each subject's `asf-amc/SS/SS.asf`, for the fetch's checks. */
+  skeletons?: Record<string, SkeletonMetadataEntry>;
 }
 
 /** CMU captured most subjects at 120 fps; used when neither file nor metadata says otherwise. */
