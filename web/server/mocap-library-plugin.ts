@@ -1,7 +1,8 @@
 /**
  * Dev-server plugin: serves the mocap data folder read-only at `/mocap-data/…` and its
  * listing at `/mocap-data/index.json`, so the page can offer the shared clips without copying
- * them into the repo.
+ * them into the repo; `/mocap-data/fetch` gets the CMU clips when there are none
+ * (./data-fetch-endpoint.ts).
  */
 import { createReadStream } from 'node:fs';
 import { readFile } from 'node:fs/promises';
@@ -11,6 +12,7 @@ import type { ServerResponse } from 'node:http';
 import { buildClipIndex } from './clip-index.ts';
 import type { LibraryIndex } from '../src/library/library-index.ts';
 import { chooseDataDir, resolveInsideDataDir } from './data-dir.ts';
+import { SAMPLE_FETCH_PATH, handleSampleFetch } from './data-fetch-endpoint.ts';
 import type { ClipMetadataFile } from '../src/library/clip-metadata.ts';
 
 export const MOCAP_DATA_PREFIX = '/mocap-data/';
@@ -19,16 +21,17 @@ export function mocapLibraryPlugin(options: { repoRoot: string; metadataFile: st
   return {
     name: 'mocap-library',
     configureServer(server) {
-      const choice = chooseDataDir(options.repoRoot);
-      server.config.logger.info(
-        choice.dir === null ? `mocap data: none (${choice.message})` : `mocap data: ${choice.dir}`,
-      );
+      const first = chooseDataDir(options.repoRoot);
+      server.config.logger.info(first.dir === null ? `mocap data: none (${first.message})` : `mocap data: ${first.dir}`);
 
       server.middlewares.use(async (req, res, next) => {
         const url = new URL(req.url ?? '/', 'http://localhost');
         if (!url.pathname.startsWith(MOCAP_DATA_PREFIX)) return next();
-        if (req.method !== 'GET' && req.method !== 'HEAD') return sendText(res, 405, 'read-only');
         try {
+          if (url.pathname === SAMPLE_FETCH_PATH) return await handleSampleFetch(req, res, options);
+          if (req.method !== 'GET' && req.method !== 'HEAD') return sendText(res, 405, 'read-only');
+          // Chosen per request: clips fetched from the page are served without a restart.
+          const choice = chooseDataDir(options.repoRoot);
           const relative = url.pathname.slice(MOCAP_DATA_PREFIX.length);
           if (relative === 'index.json') {
             const index: LibraryIndex =

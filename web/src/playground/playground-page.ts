@@ -8,6 +8,7 @@ import { CodecClient, StaleRequestError } from '../codec/codec-client.ts';
 import type { SkeletonMotion } from '../codec/codec-protocol.ts';
 import type { CodecDescription, CodecParams, EvaluationReport } from '../codec/wasm-codec.ts';
 import { droppedClips, fetchClipMetadata, fetchLibraryIndex, libraryClips, type LibraryClip } from '../library/clip-library.ts';
+import { offerSampleFetch } from '../library/sample-fetch.ts';
 import type { ClipMetadataFile } from '../library/clip-metadata.ts';
 import type { LibraryIndex } from '../library/library-index.ts';
 import { ComparisonView, type ViewMode } from '../viewer/comparison-view.ts';
@@ -538,6 +539,7 @@ export function startPlayground(root: Document): void {
         ? `${index.clips.length} clips in ${index.dataDir}. Choose one, or drop your own files.`
         : (index.message ?? 'No clips found.'),
     );
+    if (index.clips.length === 0) void offerSampleFetch(ui.status, () => void showLibrary().catch(showError)).catch(showError);
   }
 
   async function setUpCodecs(): Promise<void> {
