@@ -185,25 +185,27 @@ describe('receiver', () => {
     expect(snapshot(server.dbFile)).toEqual(before);
   });
 
-  it('two browser sessions of one participant are two sessions, both exported; finished is tracked per session', async () => {
+  it('two browser sessions of one participant are two sessions; exports order by session start, then sequence', async () => {
     const first = sessionOf('r-twice');
-    const second = { ...sessionOf('r-twice'), startedAt: '2026-03-01T10:00:00.000Z' };
+    // Posted later but started earlier (08:00Z), written with an offset so its text sorts after the first's 09:00Z.
+    const second = { ...sessionOf('r-twice'), startedAt: '2026-03-01T10:00:00.000+02:00' };
     await post(server.origin, batchOf(first, [eventRecord(first, 'started', first.startedAt), trialRecord(trialOf(first, 0))]), 'key-a');
-    const last = trialOf(second, 1);
+    // Trial ids that sort against their sequence, sent out of order.
+    const secondTrials = [trialOf(second, 0, { trialId: `${second.sessionKey}/z-training` }), trialOf(second, 1, { trialId: `${second.sessionKey}/a-test` })];
     const finishedAt = '2026-03-01T10:30:00.000Z';
-    const finished = eventRecord(second, 'finished', finishedAt);
-    await post(server.origin, batchOf(second, [trialRecord(trialOf(second, 0)), trialRecord(last), finished]), 'key-b');
+    await post(server.origin, batchOf(second, [eventRecord(second, 'finished', finishedAt), ...[...secondTrials].reverse().map(trialRecord)]), 'key-b');
 
-    const sessions = (await (await get(server.origin, 'api/sessions')).json()) as Record<string, unknown>[];
-    const byId = new Map(sessions.map((row) => [row.sessionId, row]));
-    expect(byId.get(first.sessionId)).toEqual({
-      sessionId: first.sessionId, sessionKey: first.sessionKey, participant: 'r-twice', protocolId: first.protocolId,
-      protocolHash: first.protocolHash, startedAt: first.startedAt, lastTrialAt: trialOf(first, 0).respondedAt,
-      trials: 1, finished: false, finishedAt: null,
-    });
-    expect(byId.get(second.sessionId)).toMatchObject({ trials: 2, lastTrialAt: last.respondedAt, finished: true, finishedAt });
+    const sessions = ((await (await get(server.origin, 'api/sessions')).json()) as Record<string, unknown>[]).filter((r) => r.participant === 'r-twice');
+    expect(sessions).toEqual([
+      expect.objectContaining({ sessionId: second.sessionId, trials: 2, lastTrialAt: secondTrials[1].respondedAt, finished: true, finishedAt }),
+      {
+        sessionId: first.sessionId, sessionKey: first.sessionKey, participant: 'r-twice', protocolId: first.protocolId,
+        protocolHash: first.protocolHash, startedAt: first.startedAt, lastTrialAt: trialOf(first, 0).respondedAt,
+        trials: 1, finished: false, finishedAt: null,
+      },
+    ]);
     const rows = parseResults(await (await get(server.origin, 'api/export.csv')).text()).filter((r) => r.participant === 'r-twice');
-    expect(rows.map((r) => [r.sessionId, r.sequence])).toEqual([[first.sessionId, 0], [second.sessionId, 0], [second.sessionId, 1]]);
+    expect(rows.map((r) => [r.sessionId, r.sequence])).toEqual([[second.sessionId, 0], [second.sessionId, 1], [first.sessionId, 0]]);
   });
 
   describe('refuses, storing nothing', () => {
@@ -227,6 +229,8 @@ describe('receiver', () => {
       ['a string where a number belongs', 400, /rtMs/, () => ({ body: withTrial({ rtMs: '812' as unknown as number }) })],
       ['a string over the field limit', 400, /params/, () => ({ body: withTrial({ params: 'x'.repeat(5000) }) })],
       ['wire version 2', 400, /version/, () => ({ body: { ...valid(), version: 2 } })],
+      ['a sequence beyond 2^53', 400, /sequence/, () => ({ body: withTrial({ sequence: 1e20 }) })],
+      ['a start time Date cannot read', 400, /startedAt/, () => ({ body: valid({ ...fresh, startedAt: '2016-12-31T23:59:60Z' }) })],
       ['a body over the limit', 413, /large|limit/i, () => ({ body: withTrial({ params: 'x'.repeat(300_000) }) })],
       ['another content type', 415, /content-type|media/i, () => ({ body: JSON.stringify(valid()), headers: { 'content-type': 'text/plain' } })],
       ['no write key', 401, /Bearer/, () => ({ body: valid(), key: null })],
@@ -252,6 +256,23 @@ describe('receiver', () => {
       expect(answer.status).toBe(status);
       expect(answer.body.error).toMatch(message);
       expect(snapshot(server.dbFile)).toEqual(before);
+    });
+
+    it('a batch the database fails halfway through is rolled back whole (500, nothing stored)', async () => {
+      // A trigger in the real database file refuses the batch's last record, after the session row and the first records went in.
+      const poison = new Database(server.dbFile);
+      poison.exec(`CREATE TRIGGER poison BEFORE INSERT ON records WHEN NEW.record_id LIKE '%/poison'
+                   BEGIN SELECT RAISE(ABORT, 'poisoned record'); END`);
+      try {
+        const before = snapshot(server.dbFile);
+        const s = sessionOf('r-poison');
+        const answer = await post(server.origin, batchOf(s, [trialRecord(trialOf(s, 0)), trialRecord(trialOf(s, 1)), trialRecord(trialOf(s, 2, { trialId: `${s.sessionKey}/poison` }))]), 'key-poison');
+        expect(answer).toEqual({ status: 500, body: { error: expect.stringMatching(/server log/) } });
+        expect(snapshot(server.dbFile)).toEqual(before);
+      } finally {
+        poison.exec('DROP TRIGGER poison');
+        poison.close();
+      }
     });
 
     it('and after all of them the fresh session is still free to start', async () => {
@@ -498,6 +519,10 @@ describe('command line', () => {
     expect((await post(origin!, batchOf(s, [...trials.map(trialRecord), eventRecord(s, 'finished', '2026-03-01T09:30:00Z')]), 'cli-key')).status).toBe(200);
     expect(token).toBeDefined();
     expect((await get(origin!, 'api/sessions', token!)).status).toBe(200);
+    // An offline read while the server still has the database open (WAL).
+    const live = await runCli('web/server/study-data-cli.ts', ['sessions', '--db', dbFile]).done;
+    expect(live.code, live.stderr).toBe(0);
+    expect(JSON.parse(live.stdout)).toMatchObject([{ sessionId: s.sessionId, trials: 2 }]);
     server.child.kill('SIGTERM');
     expect((await server.done).code).toBe(0);
 

@@ -23,7 +23,7 @@ export interface StudyServerLimits {
   batchesPerMinute: number;
 }
 
-export const DEFAULT_LIMITS: StudyServerLimits = { bodyBytes: 256 * 1024, batchesPerMinute: 120 };
+const DEFAULT_LIMITS: StudyServerLimits = { bodyBytes: 256 * 1024, batchesPerMinute: 120 };
 
 export interface StudyServerOptions {
   /** A folder `npm run build:study` wrote (it has a site.json). */
@@ -168,10 +168,11 @@ function cachePolicy(relativeFile: string): string {
 }
 
 /**
- * Why a schema-valid batch is refused, or null: its start time is unreadable, its protocol is
- * not this build's, or one of its records does not belong to its session.
+ * Why a schema-valid batch is refused, or null: a time or number the schema admits but the
+ * database cannot order by, a protocol that is not this build's, or a record that does not
+ * belong to its session.
  */
-export function refuseBatch(batch: UploadBatch, protocols: ServedProtocols): Refusal | null {
+function refuseBatch(batch: UploadBatch, protocols: ServedProtocols): Refusal | null {
   const { session } = batch;
   // The schema's date-time admits times Date cannot read (leap seconds); sessions are ordered by this one.
   if (Number.isNaN(Date.parse(session.startedAt))) return { status: 400, error: 'session.startedAt is not a readable time' };
@@ -197,6 +198,8 @@ export function refuseBatch(batch: UploadBatch, protocols: ServedProtocols): Ref
       continue;
     }
     const { trial } = record;
+    // The schema's integer admits 1e20; the database orders by sequence as a 64-bit integer.
+    if (!Number.isSafeInteger(trial.sequence)) return { status: 400, error: `${at}.trial.sequence is not a safe integer` };
     if (record.recordId !== trial.trialId) return { status: 403, error: `${at}.recordId differs from its trial.trialId` };
     if (!trial.trialId.startsWith(`${session.sessionKey}/`)) {
       return { status: 403, error: `${at}.trial.trialId does not start with the session's sessionKey/` };
