@@ -7,7 +7,7 @@
 import { execFile } from 'node:child_process';
 import { createHash } from 'node:crypto';
 import { existsSync } from 'node:fs';
-import { mkdir, readFile, readdir, rm, stat, writeFile, copyFile } from 'node:fs/promises';
+import { copyFile, mkdir, readFile, readdir, rename, rm, stat, writeFile } from 'node:fs/promises';
 import path from 'node:path';
 import { promisify } from 'node:util';
 import { build } from 'vite';
@@ -46,7 +46,26 @@ export interface SiteSummary {
   beforeFirstTrial: Record<string, number>;
 }
 
+/**
+ * Builds into `<out>.building` and moves it to `out` only when complete, so a failed build
+ * never leaves a half-written folder behind (nor destroys the previous one).
+ */
 export async function buildSite(options: BuildOptions): Promise<SiteSummary> {
+  await checkOutDir(options.out);
+  const staging = `${options.out.replace(/[\\/]+$/, '')}.building`;
+  await rm(staging, { recursive: true, force: true });
+  try {
+    const summary = await buildInto({ ...options, out: staging });
+    await rm(options.out, { recursive: true, force: true });
+    await rename(staging, options.out);
+    return { ...summary, out: options.out };
+  } catch (error) {
+    await rm(staging, { recursive: true, force: true });
+    throw error;
+  }
+}
+
+async function buildInto(options: BuildOptions): Promise<SiteSummary> {
   const log = options.log ?? (() => undefined);
   const { repoRoot, out } = options;
   const protocols = await readProtocols(options);
@@ -57,7 +76,7 @@ export async function buildSite(options: BuildOptions): Promise<SiteSummary> {
   const needsData = wanted.size > 0 || protocols.some(({ protocol }) => trainingClips(protocol) !== null);
   if (needsData && options.dataDir === null) throw new Error('build: the protocols need clips, but there is no data folder (set MOCAP_DATA_DIR)');
 
-  await prepareOutDir(out);
+  await mkdir(out, { recursive: true });
   log('building the codec (native CLI and WASM)…');
   const cli = await buildCodec(repoRoot);
   log(`building the app (vite, mode ${options.mode})…`);
@@ -128,9 +147,9 @@ function trainingClips(protocol: Protocol): string[] | null {
   return primitiveDatabase?.training ?? THESIS_TRAINING_CLIPS;
 }
 
-/** Only an empty folder or an earlier build (it has a site.json) is written over. */
-async function prepareOutDir(out: string): Promise<void> {
-  if (!existsSync(out)) return void (await mkdir(out, { recursive: true }));
+/** Only a missing or empty folder, or an earlier build (it has a site.json), is written over. */
+async function checkOutDir(out: string): Promise<void> {
+  if (!existsSync(out)) return;
   if (!(await stat(out)).isDirectory()) throw new Error(`build: --out ${out} is not a folder`);
   const names = await readdir(out);
   if (names.length > 0 && !names.includes('site.json')) {
