@@ -18,6 +18,8 @@ import { RESULT_COLUMNS } from '../../web/src/study/record-schema.ts';
 import { parseCsv, parseResults } from '../../web/src/study/results-export.ts';
 import type { TrialRecord } from '../../web/src/study/study-records.ts';
 import type { OutboxRecord, SessionHeader, UploadBatch } from '../../web/src/study/upload-wire.ts';
+import { main as serveMain } from '../../web/server/serve-study-cli.ts';
+import { main as dataMain } from '../../web/server/study-data-cli.ts';
 import { createStudyServer, type StudyServerOptions } from '../../web/server/study-server.ts';
 
 const repoRoot = path.resolve(import.meta.dirname, '..', '..');
@@ -539,30 +541,39 @@ describe('command line', () => {
     expect(JSON.parse(sessions.stdout)).toMatchObject([{ sessionId: s.sessionId, trials: 2, finished: true, finishedAt: '2026-03-01T09:30:00Z' }]);
   });
 
-  it('says what is wrong and exits 1: no site.json, port in use, unwritable database, bad arguments', async () => {
-    const dir = path.join(work, 'cli');
+  it('a refused start prints its reason on stderr and exits 1', async () => {
     const blocker = http.createServer();
     await new Promise<void>((resolve) => blocker.listen(0, '127.0.0.1', resolve));
-    const busyPort = String((blocker.address() as { port: number }).port);
-    const serve = (args: string[]) => runCli('web/server/serve-study-cli.ts', args).done;
     try {
-      const results = await Promise.all([
-        serve([work, '--port', '0', '--db', path.join(work, 'e1.sqlite')]),
-        serve([dir, '--port', busyPort, '--db', path.join(work, 'e2.sqlite'), '--token', 't']),
-        serve([dir, '--port', '0', '--db', path.join(work, 'no-such-folder', 'e3.sqlite')]),
-        serve([dir, '--port', '0', '--db', path.join(work, 'secret.txt', 'e3.sqlite')]),
-        serve([dir, '--port', 'eighty', '--db', path.join(work, 'e4.sqlite')]),
-        serve([dir, '--db', path.join(work, 'e5.sqlite'), '--colour']),
-        runCli('web/server/study-data-cli.ts', ['export', '--db', path.join(work, 'missing.sqlite'), '--format', 'csv']).done,
-        runCli('web/server/study-data-cli.ts', ['export', '--db', path.join(work, 'cli.sqlite'), '--format', 'xlsx']).done,
-      ]);
-      const expected = [/no site\.json/, /port \d+ on 127\.0\.0\.1 is in use/, /cannot open results database/, /cannot open results database/, /--port eighty/, /usage: npm run serve:study/, /cannot open results database/, /--format must be csv or json/];
-      results.forEach((r, i) => {
-        expect(r.code, `${i}: ${r.stderr}`).toBe(1);
-        expect(r.stderr, String(i)).toMatch(expected[i]);
-      });
+      const dir = path.join(work, 'cli-busy');
+      writeStudyFolder(dir);
+      const port = String((blocker.address() as { port: number }).port);
+      const result = await runCli('web/server/serve-study-cli.ts', [dir, '--port', port, '--db', path.join(work, 'busy.sqlite'), '--token', 't']).done;
+      expect(result.code).toBe(1);
+      expect(result.stderr).toMatch(new RegExp(`port ${port} on 127\\.0\\.0\\.1 is in use`));
     } finally {
       blocker.close();
     }
+  });
+
+  // The same mains in-process (web/run-ts.mjs turns a rejection into stderr and exit 1, as above).
+  beforeAll(() => writeStudyFolder(path.join(work, 'cli-errors')));
+  it.each([
+    ['a folder without site.json', () => serveMain([work, '--port', '0', '--db', path.join(work, 'e1.sqlite')]), /no site\.json/],
+    ['a database in a missing folder', () => serveMain([path.join(work, 'cli-errors'), '--port', '0', '--db', path.join(work, 'no-such-folder', 'e.sqlite')]), /cannot open results database/],
+    ['a database under a file', () => serveMain([path.join(work, 'cli-errors'), '--port', '0', '--db', path.join(work, 'secret.txt', 'e.sqlite')]), /cannot open results database/],
+    ['a port that is not a number', () => serveMain([path.join(work, 'cli-errors'), '--port', 'eighty', '--db', path.join(work, 'e.sqlite')]), /--port eighty[^]*usage: npm run serve:study/],
+    ['an unknown option', () => serveMain([path.join(work, 'cli-errors'), '--db', path.join(work, 'e.sqlite'), '--colour']), /colour[^]*usage: npm run serve:study/],
+    ['export of a missing database', () => dataMain(['export', '--db', path.join(work, 'missing.sqlite'), '--format', 'csv']), /cannot open results database/],
+    ['export in another format', () => dataMain(['export', '--db', path.join(work, 'any.sqlite'), '--format', 'xlsx']), /--format must be csv or json/],
+    ['a file that is not a database', () => dataMain(['sessions', '--db', path.join(work, 'secret.txt')]), /cannot read results database .*not a database/],
+    ['an SQLite file of someone else', () => {
+      const foreign = path.join(work, 'foreign.sqlite');
+      new Database(foreign).exec('CREATE TABLE t (x)').close();
+      return dataMain(['sessions', '--db', foreign]);
+    }, /not a Mocap Perception Lab results database/],
+    ['no command', () => dataMain([]), /usage:/],
+  ])('%s: a clear error', async (_name, run, message) => {
+    await expect(run()).rejects.toThrow(message);
   });
 });

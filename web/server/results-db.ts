@@ -91,7 +91,9 @@ export class ResultsDb {
       prepareSchema(db, file, readonly);
     } catch (error) {
       db.close();
-      throw error;
+      // SQLite's own (e.g. SQLITE_NOTADB for a text file) name no file; prepareSchema's do.
+      const fromSqlite = (error as { code?: unknown }).code?.toString().startsWith('SQLITE_') ?? false;
+      throw fromSqlite ? new Error(`cannot read results database ${file}: ${(error as Error).message}`) : error;
     }
     return new ResultsDb(db);
   }
