@@ -9,7 +9,7 @@ import path from 'node:path';
 import { createContext, runInContext } from 'node:vm';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { writeJatosArchive } from '../../web/deploy/jatos-package.ts';
-import { completionRedirect, endInJatos, jatosApi, jatosParticipant, jatosSession, jatosTransport, parseJatosResults, type JatosApi } from '../../web/src/study/jatos.ts';
+import { endInJatos, jatosApi, jatosHost, jatosParticipant, jatosSession, jatosTransport, parseJatosResults, type JatosApi } from '../../web/src/study/jatos.ts';
 import { TransportError } from '../../web/src/study/results-transport.ts';
 import type { TrialRecord } from '../../web/src/study/study-records.ts';
 import type { UploadBatch } from '../../web/src/study/upload-wire.ts';
@@ -92,7 +92,7 @@ describe('jatos.ts with the JATOS double', () => {
     expect(data.split('\n').filter((l) => l !== '')).toHaveLength(2);
     expect(parseJatosResults(data).map((r) => r.trialId)).toEqual(['t0', 't1', 't2']);
 
-    endInJatos(start!, undefined, start!.recruitment);
+    endInJatos(start!, undefined);
     await until(() => first.navigations.length === 1);
     const second = jatos.study.componentList[1];
     expect(first.navigations[0]).toBe(`${jatos.origin}/publix/${first.runUuid}/${second.uuid}/start`);
@@ -102,8 +102,10 @@ describe('jatos.ts with the JATOS double', () => {
     const secondStart = await jatosSession(next.context);
     expect(secondStart!.protocolId).toBe('crowd-fast');
     expect(secondStart!.last).toBe(true);
-    await jatosTransport(secondStart!.api).send(batch('session-bbbb', ['u0']), { final: false });
-    endInJatos(secondStart!, 'https://completion.example/done?pid={PROLIFIC_PID}&s={STUDY_ID}', secondStart!.recruitment);
+    // As study-app.ts uses it: StudyOptions.host.
+    const host = jatosHost(secondStart!);
+    await host.transport({} as never).send(batch('session-bbbb', ['u0']), { final: false });
+    host.finish('https://completion.example/done?pid=pp-1&s=st-9');
     await until(() => next.navigations.length === 1);
     expect(next.navigations[0]).toBe('https://completion.example/done?pid=pp-1&s=st-9');
     const run = next.run();
@@ -122,7 +124,7 @@ describe('jatos.ts with the JATOS double', () => {
     expect(start.recruitment).toEqual({});
     // Pretend the researcher deactivated the second component: this one is then the last.
     const last = { ...start, last: true };
-    endInJatos(last, undefined, {});
+    endInJatos(last, undefined);
     await until(() => page.navigations.length === 1);
     expect(page.navigations[0]).toBe(`${jatos.origin}/publix/${page.runUuid}/end`);
     const end = await fetch(page.navigations[0], { redirect: 'follow' });
@@ -159,10 +161,6 @@ describe('jatos.ts with the JATOS double', () => {
     expect(jatosParticipant({ ...base, urlQueryParameters: { participant: 'a', PROLIFIC_PID: 'b' } })).toBe('a');
     expect(jatosParticipant({ ...base, urlQueryParameters: { PROLIFIC_PID: 'b' } })).toBe('b');
     expect(jatosParticipant({ ...base, urlQueryParameters: {} })).toBe('jatos-5');
-  });
-
-  it('fills redirect placeholders URL-encoded, unknown ones empty', () => {
-    expect(completionRedirect('https://x.example/?a={PROLIFIC_PID}&b={NOPE}', { PROLIFIC_PID: 'a b&c' })).toBe('https://x.example/?a=a%20b%26c&b=');
   });
 
   it('reads result data once per record even when a batch was appended twice, and names a line that is not a batch', () => {

@@ -8,6 +8,7 @@
  * `jatos.onLoad` fires, after jatos.js fetched `initData`.
  */
 import type { ResultsTransport } from './results-transport.ts';
+import type { StudyHost } from './study-app.ts';
 import { TransportError } from './results-transport.ts';
 import type { TrialRecord } from './study-records.ts';
 import type { UploadBatch } from './upload-wire.ts';
@@ -129,19 +130,21 @@ export function jatosTransport(api: JatosApi): ResultsTransport {
   };
 }
 
-/** Fills `{PARAM}` placeholders of a completion redirect with the session's recruitment parameters (URL-encoded; unknown ones empty). */
-export function completionRedirect(template: string, recruitment: Record<string, string>): string {
-  return template.replace(/\{([A-Za-z0-9_]+)\}/g, (_, name: string) => encodeURIComponent(recruitment[name] ?? ''));
-}
-
 /**
  * Ends this component once its answers are stored: the next protocol's component when one
- * follows, else the end of the study run, redirecting to `completion.redirectUrl` if set.
+ * follows, else the end of the study run, going on to `redirectUrl` (the protocol's
+ * `completion.redirectUrl`, placeholders already filled by study-app.ts) if there is one.
  */
-export function endInJatos(start: JatosStudyStart, redirectUrl: string | undefined, recruitment: Record<string, string>): void {
+export function endInJatos(start: JatosStudyStart, redirectUrl: string | undefined): void {
   if (!start.last) start.api.startNextComponent();
-  else if (redirectUrl !== undefined) start.api.endStudyAndRedirect(completionRedirect(redirectUrl, recruitment));
+  else if (redirectUrl !== undefined) start.api.endStudyAndRedirect(redirectUrl);
   else start.api.endStudy();
+}
+
+/** What study-app.ts's `StudyOptions.host` takes: JATOS receives the answers and ends the run. */
+export function jatosHost(start: JatosStudyStart): StudyHost {
+  const transport = jatosTransport(start.api);
+  return { transport: () => transport, finish: (redirectUrl) => endInJatos(start, redirectUrl) };
 }
 
 /**
