@@ -74,6 +74,10 @@ describe.skipIf(!hasMocapData)('npm run data -- fetch from a local mirror', () =
     for (const file of expected.filter((f) => f !== 'MANIFEST.md')) {
       expect(readFileSync(path.join(out, file)).equals(readFileSync(path.join(mocapDataDir, file))), file).toBe(true);
     }
+    // The folder's MANIFEST.md has the shared one's columns, which the Rust tests read.
+    const manifest = readFileSync(path.join(out, 'MANIFEST.md'), 'utf8');
+    expect(manifest).toMatch(/^\| bvh\/61_04_daz_scaled\.bvh \|.*\| BVH \| 1871 \| - \| 43 \(\+14 end sites\) \| 132 \| 2407082 \| 17f144a803725920bc59697763dc2393 \|$/m);
+    expect(manifest).toMatch(/^\| asf-amc\/02\/02_01\.amc \|.*\| AMC motion \| 343 \| - \| 29 animated \(root \+ 28\) \| 62 \| 263151 \|/m);
     console.info(`fetched ${expected.length - 1} files, ${(filesIn(out).reduce((n, f) => n + statSync(path.join(out, f)).size, 0) / 1e6).toFixed(1)} MB, in ${Date.now() - started} ms`);
 
     // The crate's own reader on every fetched clip: AMC through its SS.asf by CMU naming.

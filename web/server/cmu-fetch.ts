@@ -124,6 +124,7 @@ export async function fetchInto(dir: string, plan: readonly PlannedFile[], onEve
   const started = Date.now();
   const summary: FetchSummary = { dir, fetched: [], present: [], failed: [], bytes: 0, seconds: 0 };
   const skeletons = new Map<string, AsfFacts>();
+  const checked = new Map<string, FileFacts>();
   onEvent({ kind: 'start', dir, files: plan.length });
   for (const [index, item] of plan.entries()) {
     const target = path.join(dir, ...item.file.split('/'));
@@ -131,12 +132,15 @@ export async function fetchInto(dir: string, plan: readonly PlannedFile[], onEve
     try {
       const skeleton = item.skeleton === undefined ? undefined : skeletons.get(item.skeleton);
       if (item.skeleton !== undefined && skeleton === undefined) throw new Error(`${item.file}: skipped, its skeleton ${item.skeleton} was not fetched`);
-      const check = (text: Buffer) => verify(item, text, skeleton);
+      const check = (text: Buffer) => {
+        const { asf, file } = verify(item, text, skeleton);
+        if (asf !== undefined) skeletons.set(item.file, asf);
+        checked.set(item.file, file);
+      };
       const existing = await readIfPresent(target);
       if (existing !== undefined) {
         try {
-          const facts = check(existing);
-          if (facts !== undefined) skeletons.set(item.file, facts);
+          check(existing);
           summary.present.push(item.file);
           onEvent({ kind: 'file', file: item.file, index, state: 'present', bytes: existing.length });
           continue;
@@ -151,15 +155,13 @@ export async function fetchInto(dir: string, plan: readonly PlannedFile[], onEve
       });
       summary.bytes += bytes;
       const text = await readFile(`${target}.part`);
-      let facts: AsfFacts | undefined;
       try {
-        facts = check(text);
+        check(text);
       } catch (error) {
         await rm(`${target}.part`, { force: true });
         throw error;
       }
       await rename(`${target}.part`, target);
-      if (facts !== undefined) skeletons.set(item.file, facts);
       summary.fetched.push(item.file);
       onEvent({ kind: 'file', file: item.file, index, state: 'fetched', bytes: text.length });
     } catch (error) {
@@ -168,38 +170,43 @@ export async function fetchInto(dir: string, plan: readonly PlannedFile[], onEve
       onEvent({ kind: 'file', file: item.file, index, state: 'failed', bytes, message });
     }
   }
-  await writeManifest(dir, plan, summary);
+  await writeManifest(dir, plan, checked);
   summary.seconds = (Date.now() - started) / 1000;
   return summary;
 }
 
 /**
- * `MANIFEST.md` of the fetched folder: where each file came from and CMU's terms. The Rust
- * tests take a folder with a MANIFEST.md as a data folder (wasm/tests/common/mod.rs).
+ * `MANIFEST.md` of the fetched folder: where each file came from, what it parsed to, and CMU's
+ * terms. Same columns as ../shared/mocap/MANIFEST.md, whose table the Rust tests read
+ * (wasm/tests/parse_real_clips.rs), so a fetched folder serves them too.
  */
-async function writeManifest(dir: string, plan: readonly PlannedFile[], summary: FetchSummary): Promise<void> {
-  const checked = new Set([...summary.fetched, ...summary.present]);
+async function writeManifest(dir: string, plan: readonly PlannedFile[], checked: ReadonlyMap<string, FileFacts>): Promise<void> {
   if (checked.size === 0) return;
-  const rows = plan
-    .filter((item) => checked.has(item.file))
-    .map((item) => `| ${item.file} | ${item.url} | ${item.expect.frames ?? '-'} | ${item.expect.joints ?? '-'} |`);
+  const rows = plan.flatMap((item) => {
+    const facts = checked.get(item.file);
+    if (facts === undefined) return [];
+    const format = { asf: 'ASF skeleton', amc: 'AMC motion', bvh: 'BVH' }[item.kind];
+    return [`| ${item.file} | ${new URL(item.url).host} | ${item.url} | - | ${format} | ${facts.frames ?? '-'} | - | ${facts.joints} | ${facts.channels} | ${facts.bytes} | ${facts.md5} |`];
+  });
   const text = [
     '# CMU mocap clips (fetched)',
     '',
     'Written by `npm run data -- fetch` (web/server/cmu-fetch.ts). Every file below was parsed after download and',
     'matched the frame and joint counts of public/cmu-clip-metadata.json (the BVH conversions also their MD5)',
-    'before it got its name; files of earlier runs with other clips may be here too.',
+    'before it got its name. The table lists the files the latest run checked; url is where that run fetches each',
+    'file from (files already in place were re-checked, not fetched again).',
     '',
     '## Usage note (CMU)',
     '',
     CMU_TERMS,
     '',
-    '| file | fetched from | frames | joints |',
-    '|---|---|---|---|',
+    '## Files',
+    '',
+    '| file | source | url | commit | format | frames | frame rate | joints | DOF/channels | size | md5 |',
+    '|---|---|---|---|---|---|---|---|---|---|---|',
     ...rows,
     '',
   ].join('\n');
-  await mkdir(dir, { recursive: true });
   await writeFile(path.join(dir, 'MANIFEST.md'), text);
 }
 
@@ -281,18 +288,27 @@ function causeOf(error: unknown): string {
   return cause instanceof Error ? `${error.message}: ${cause.message}` : error.message;
 }
 
+/** What a checked file parsed to, for the folder's MANIFEST.md. */
+interface FileFacts {
+  frames: number | null;
+  /** As ../shared/mocap/MANIFEST.md writes it: `29 animated (root + 28)`, `31 (+7 end sites)`. */
+  joints: string;
+  /** DOF (ASF, values per AMC frame) or BVH channels. */
+  channels: number;
+  bytes: number;
+  md5: string;
+}
+
 /** Checks a downloaded file; the message names the file and what is wrong. */
-function verify(item: PlannedFile, bytes: Buffer, skeleton: AsfFacts | undefined): AsfFacts | undefined {
+function verify(item: PlannedFile, bytes: Buffer, skeleton: AsfFacts | undefined): { asf?: AsfFacts; file: FileFacts } {
   const refuse = (reason: string) => new Error(`${item.file}: refused, ${reason} (from ${item.url}); it is truncated or not the file the project expects, so nothing was kept`);
-  if (item.expect.md5 !== undefined) {
-    const md5 = createHash('md5').update(bytes).digest('hex');
-    if (md5 !== item.expect.md5) throw refuse(`MD5 ${md5}, expected ${item.expect.md5}`);
-  }
+  const md5 = createHash('md5').update(bytes).digest('hex');
+  if (item.expect.md5 !== undefined && md5 !== item.expect.md5) throw refuse(`MD5 ${md5}, expected ${item.expect.md5}`);
   const text = bytes.toString('utf8');
-  let counts: { frames?: number; joints: number; boneLengthSum?: number };
-  let facts: AsfFacts | undefined;
+  let counts: { frames?: number; joints: number; boneLengthSum?: number; channels: number; endSites?: number };
+  let asf: AsfFacts | undefined;
   try {
-    if (item.kind === 'asf') counts = facts = parseAsfFacts(text);
+    if (item.kind === 'asf') counts = asf = parseAsfFacts(text);
     else if (item.kind === 'amc') counts = countAmc(text, skeleton!);
     else counts = countBvh(text);
   } catch (error) {
@@ -304,12 +320,15 @@ function verify(item: PlannedFile, bytes: Buffer, skeleton: AsfFacts | undefined
   if (boneLengthSum !== undefined && Math.abs((counts.boneLengthSum ?? NaN) - boneLengthSum) > 1e-3) {
     throw refuse(`bone lengths sum to ${counts.boneLengthSum?.toFixed(4)}, expected ${boneLengthSum} (another subject's skeleton?)`);
   }
-  return facts;
+  const jointsCell = { asf: `${counts.joints - 1} bones + root`, amc: `${counts.joints} animated (root + ${counts.joints - 1})`, bvh: `${counts.joints} (+${counts.endSites} end sites)` }[item.kind];
+  return { asf, file: { frames: counts.frames ?? null, joints: jointsCell, channels: counts.channels, bytes: bytes.length, md5 } };
 }
 
 export interface AsfFacts {
   /** Bones + root. */
   joints: number;
+  /** DOF over all joints: values per AMC frame. */
+  channels: number;
   boneLengthSum: number;
   /** Values per AMC line of each joint (the root's 6 included). */
   dofs: Map<string, number>;
@@ -346,14 +365,15 @@ export function parseAsfFacts(text: string): AsfFacts {
   }
   if (dofs.size === 1) throw new Error('no :bonedata bones');
   if (bone !== null || !sawHierarchyEnd) throw new Error('the file ends before its :hierarchy is complete');
-  return { joints: dofs.size, boneLengthSum, dofs };
+  return { joints: dofs.size, channels: [...dofs.values()].reduce((a, b) => a + b, 0), boneLengthSum, dofs };
 }
 
 /** Frames and joints per frame of an AMC, checked against its skeleton line by line. */
-export function countAmc(text: string, skeleton: AsfFacts): { frames: number; joints: number } {
+export function countAmc(text: string, skeleton: AsfFacts): { frames: number; joints: number; channels: number } {
   let frames = 0;
   let jointsInFrame = 0;
   let firstFrameJoints = 0;
+  let firstFrameValues = 0;
   const endFrame = () => {
     if (frames === 1) firstFrameJoints = jointsInFrame;
     else if (frames > 1 && jointsInFrame !== firstFrameJoints) throw new Error(`frame ${frames} has ${jointsInFrame} joint lines, frame 1 has ${firstFrameJoints}`);
@@ -376,22 +396,25 @@ export function countAmc(text: string, skeleton: AsfFacts): { frames: number; jo
       throw new Error(`frame ${frames}: joint ${name} has ${values.length} values, its skeleton gives it ${dof}`);
     }
     jointsInFrame += 1;
+    if (frames === 1) firstFrameValues += values.length;
   }
   if (frames === 0) throw new Error('no frames');
   endFrame();
-  return { frames, joints: firstFrameJoints };
+  return { frames, joints: firstFrameJoints, channels: firstFrameValues };
 }
 
 /** Frames and joints (ROOT + JOINT) of a BVH whose motion lines all match its channels. */
-export function countBvh(text: string): { frames: number; joints: number } {
+export function countBvh(text: string): { frames: number; joints: number; channels: number; endSites: number } {
   const all = lines(text);
   const motionAt = all.findIndex((line) => line.trim() === 'MOTION');
   if (all[0]?.trim() !== 'HIERARCHY' || motionAt < 0) throw new Error('no HIERARCHY … MOTION');
   let joints = 0;
   let channels = 0;
+  let endSites = 0;
   for (const line of all.slice(1, motionAt)) {
     const [word, count] = line.trim().split(/\s+/);
     if (word === 'ROOT' || word === 'JOINT') joints += 1;
+    else if (word === 'End') endSites += 1;
     else if (word === 'CHANNELS') channels += Number(count);
   }
   const declared = /^\s*Frames:\s*(\d+)/.exec(all[motionAt + 1] ?? '');
@@ -402,5 +425,5 @@ export function countBvh(text: string): { frames: number; joints: number } {
     if (values.length !== channels) throw new Error(`motion line ${i + 1} has ${values.length} values, the hierarchy has ${channels} channels`);
   }
   if (motion.length !== Number(declared[1])) throw new Error(`${motion.length} motion lines, the header says Frames: ${declared[1]}`);
-  return { frames: motion.length, joints };
+  return { frames: motion.length, joints, channels, endSites };
 }
