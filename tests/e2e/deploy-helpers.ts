@@ -9,7 +9,9 @@ import { mkdirSync, mkdtempSync, symlinkSync } from 'node:fs';
 import { createServer } from 'node:net';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
+import type { Page } from '@playwright/test';
 import { repoRoot } from '../data-dir.ts';
+import type { AutomationTrial } from '../../web/src/study/automation.ts';
 
 /** Where the global setup wrote the test-mode study folder (tests/e2e/global-setup.ts). */
 export const STUDY_BUILD_DIR = path.join(repoRoot, 'test-results', 'study-build');
@@ -111,5 +113,17 @@ export async function startStaticHost(dir = STUDY_BUILD_DIR): Promise<StaticHost
       child.kill('SIGTERM');
       await exited;
     },
+  };
+}
+
+/** 2AFC: correct, correct, wrong per track, so each staircase reverses quickly and ends by its rule. */
+export function twoAfcAnswerer(page: Page) {
+  const perTrack = new Map<string, number>();
+  return async (trial: AutomationTrial) => {
+    const n = perTrack.get(trial.track ?? '') ?? 0;
+    perTrack.set(trial.track ?? '', n + 1);
+    const correct = trial.block !== 'test' || n % 3 !== 2;
+    const side = correct ? trial.referenceSide : trial.referenceSide === 'left' ? 'right' : 'left';
+    await page.getByTestId(side === 'left' ? 'choose-left' : 'choose-right').click({ timeout: 10_000 });
   };
 }

@@ -13,22 +13,10 @@ import { RESULT_COLUMNS } from '../../web/src/study/record-schema.ts';
 import { parseCsv, parseResults } from '../../web/src/study/results-export.ts';
 import type { SiteManifest } from '../../web/src/site/site-manifest.ts';
 import type { AutomationTrial } from '../../web/src/study/automation.ts';
-import { startReceiver, startStaticHost, STUDY_BUILD_DIR, type Receiver } from './deploy-helpers.ts';
+import { startReceiver, startStaticHost, STUDY_BUILD_DIR, twoAfcAnswerer, type Receiver } from './deploy-helpers.ts';
 import { answerTrial, downloadText, type Automated } from './study-helpers.ts';
 
 const site = () => JSON.parse(readFileSync(path.join(STUDY_BUILD_DIR, 'site.json'), 'utf8')) as SiteManifest;
-
-/** 2AFC: correct, correct, wrong per track, so each staircase reverses quickly and ends by its rule. */
-function twoAfcAnswerer(page: Page) {
-  const perTrack = new Map<string, number>();
-  return async (trial: AutomationTrial) => {
-    const n = perTrack.get(trial.track ?? '') ?? 0;
-    perTrack.set(trial.track ?? '', n + 1);
-    const correct = trial.block !== 'test' || n % 3 !== 2;
-    const side = correct ? trial.referenceSide : trial.referenceSide === 'left' ? 'right' : 'left';
-    await page.getByTestId(side === 'left' ? 'choose-left' : 'choose-right').click({ timeout: 10_000 });
-  };
-}
 
 /** DSCQS: the hidden reference 5, the other 3. */
 function dscqsAnswerer(page: Page) {

@@ -12,7 +12,7 @@ import { promisify } from 'node:util';
 import { expect, test } from '@playwright/test';
 import { hasMocapData, repoRoot } from '../data-dir.ts';
 import { startJatosDouble, type JatosDouble } from '../jatos-double/server.ts';
-import { parseJatosResults } from '../../web/src/study/jatos.ts';
+import { parseJatosResults } from '../../web/src/study/results-export.ts';
 import type { UploadBatch } from '../../web/src/study/upload-wire.ts';
 import { answerTrial, watchForErrors } from './study-helpers.ts';
 

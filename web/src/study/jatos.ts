@@ -10,7 +10,6 @@
 import type { ResultsTransport } from './results-transport.ts';
 import type { StudyHost } from './study-app.ts';
 import { TransportError } from './results-transport.ts';
-import type { TrialRecord } from './study-records.ts';
 import type { UploadBatch } from './upload-wire.ts';
 
 /** A jatos.js promise: jQuery-Deferred-like in every 3.x version, and a thenable. */
@@ -145,31 +144,4 @@ export function endInJatos(start: JatosStudyStart, redirectUrl: string | undefin
 export function jatosHost(start: JatosStudyStart): StudyHost {
   const transport = jatosTransport(start.api);
   return { transport: () => transport, finish: (redirectUrl) => endInJatos(start, redirectUrl) };
-}
-
-/**
- * Reads JATOS result data (one component result's data, or several exported together): one
- * UploadBatch per line. A batch JATOS stored but whose answer got lost is sent again, so a
- * record may appear twice; it is kept once (per session and recordId).
- */
-export function parseJatosResults(text: string): TrialRecord[] {
-  const seen = new Set<string>();
-  const records: TrialRecord[] = [];
-  for (const [i, line] of text.split('\n').entries()) {
-    if (line.trim() === '') continue;
-    let batch: UploadBatch;
-    try {
-      batch = JSON.parse(line) as UploadBatch;
-    } catch {
-      throw new Error(`JATOS result data, line ${i + 1}: not JSON (is this a Mocap Perception Lab study's result data?)`);
-    }
-    if (batch?.session?.sessionId === undefined || !Array.isArray(batch.records)) throw new Error(`JATOS result data, line ${i + 1}: not an answer batch`);
-    for (const record of batch.records) {
-      const key = `${batch.session.sessionId}/${record.recordId}`;
-      if (record.kind !== 'trial' || seen.has(key)) continue;
-      seen.add(key);
-      records.push(record.trial);
-    }
-  }
-  return records;
 }

@@ -4,6 +4,7 @@
  */
 import { NUMERIC_COLUMNS, RESULT_COLUMNS } from './record-schema.ts';
 import type { TrialRecord } from './study-records.ts';
+import type { UploadBatch } from './upload-wire.ts';
 
 function csvField(value: unknown): string {
   if (value === null || value === undefined) return '';
@@ -54,10 +55,14 @@ export function parseCsv(text: string): string[][] {
   return rows;
 }
 
-/** Reads an exported file (CSV or JSON) back into records; unknown columns are kept as text. */
+/**
+ * Reads results back into records: an exported file (CSV or a JSON array; unknown columns are
+ * kept as text) or JATOS result data (upload batches, one per line).
+ */
 export function parseResults(text: string): TrialRecord[] {
   const trimmed = text.trimStart();
   if (trimmed.startsWith('[')) return JSON.parse(trimmed) as TrialRecord[];
+  if (trimmed.startsWith('{')) return parseJatosResults(text);
   const [header, ...rows] = parseCsv(text);
   if (header === undefined) return [];
   return rows
@@ -74,6 +79,33 @@ export function parseResults(text: string): TrialRecord[] {
       });
       return record as unknown as TrialRecord;
     });
+}
+
+/**
+ * Reads JATOS result data (one component result's data, or several exported together): one
+ * UploadBatch per line. A batch JATOS stored but whose answer got lost is sent again, so a
+ * record may appear twice; it is kept once (per session and recordId).
+ */
+export function parseJatosResults(text: string): TrialRecord[] {
+  const seen = new Set<string>();
+  const records: TrialRecord[] = [];
+  for (const [i, line] of text.split('\n').entries()) {
+    if (line.trim() === '') continue;
+    let batch: UploadBatch;
+    try {
+      batch = JSON.parse(line) as UploadBatch;
+    } catch {
+      throw new Error(`JATOS result data, line ${i + 1}: not JSON (is this a Mocap Perception Lab study's result data?)`);
+    }
+    if (batch?.session?.sessionId === undefined || !Array.isArray(batch.records)) throw new Error(`JATOS result data, line ${i + 1}: not an answer batch`);
+    for (const record of batch.records) {
+      const key = `${batch.session.sessionId}/${record.recordId}`;
+      if (record.kind !== 'trial' || seen.has(key)) continue;
+      seen.add(key);
+      records.push(record.trial);
+    }
+  }
+  return records;
 }
 
 /** Offers text as a file download (no server involved). */
