@@ -80,12 +80,7 @@ async function buildInto(options: BuildOptions): Promise<SiteSummary> {
   log('building the codec (native CLI and WASM)…');
   const cli = await buildCodec(repoRoot);
   log(`building the app (vite, mode ${options.mode})…`);
-  await build({
-    configFile: path.join(repoRoot, 'web', 'vite.config.ts'),
-    mode: options.mode,
-    logLevel: 'warn',
-    build: { outDir: out, emptyOutDir: true },
-  });
+  await viteBuild(repoRoot, out, options.mode);
 
   const index = await writeClips(options.dataDir, [...wanted], metadataFile, cli, out, log);
   const entries: SiteProtocol[] = [];
@@ -119,6 +114,22 @@ async function buildInto(options: BuildOptions): Promise<SiteSummary> {
     return [entry.id, appBytes + sizeOf(entry.file) + sizeOf('mocap-data/index.json') + clipBytes + (entry.database?.bytes ?? 0)];
   }));
   return { out, manifest, clips: index.clips.length, totalBytes: [...files.values()].reduce((a, b) => a + b, 0), beforeFirstTrial };
+}
+
+/**
+ * `vite build` with NODE_ENV=production whatever the calling process set (the TypeScript runner
+ * and Vitest set it to development/test, which would make `import.meta.env.DEV` true and put
+ * the automation hook into a production build).
+ */
+async function viteBuild(repoRoot: string, out: string, mode: BuildOptions['mode']): Promise<void> {
+  const before = process.env.NODE_ENV;
+  process.env.NODE_ENV = 'production';
+  try {
+    await build({ configFile: path.join(repoRoot, 'web', 'vite.config.ts'), mode, logLevel: 'warn', build: { outDir: out, emptyOutDir: true } });
+  } finally {
+    if (before === undefined) delete process.env.NODE_ENV;
+    else process.env.NODE_ENV = before;
+  }
 }
 
 /** The listed protocols, each valid; test protocols only in test builds; ids unique. */
