@@ -76,7 +76,7 @@ test.describe('2AFC study inside JATOS', () => {
 
     // The researcher's side: JATOS's result data reads back into the answered trials, in order.
     const records = parseJatosResults(data);
-    expect(records.map((r) => r.trialId)).toEqual(answered.map((a) => a.id));
+    expect(records.map((r) => r.trialId)).toEqual(answered.map((a) => `2afc-fast/pp-jatos-1/${a.id}`));
     expect(records.map((r) => r.sequence)).toEqual(answered.map((_, i) => i));
     for (const [i, r] of records.entries()) {
       expect(r.participant).toBe('pp-jatos-1');
