@@ -15,6 +15,9 @@ import type { SiteManifest } from '../../web/src/site/site-manifest.ts';
 import type { AutomationTrial } from '../../web/src/study/automation.ts';
 import { startReceiver, startStaticHost, STUDY_BUILD_DIR, twoAfcAnswerer, type Receiver } from './deploy-helpers.ts';
 import { answerTrial, downloadText, type Automated } from './study-helpers.ts';
+import { openLibraryClip, watchForErrors } from './playground-helpers.ts';
+import { spawnSync } from 'node:child_process';
+import { repoRoot } from '../data-dir.ts';
 
 const site = () => JSON.parse(readFileSync(path.join(STUDY_BUILD_DIR, 'site.json'), 'utf8')) as SiteManifest;
 
@@ -119,6 +122,33 @@ test.describe('a study build on a plain static host (no receiver)', () => {
       await expect(page.locator('[data-testid="study"]')).toContainText('reload this page');
     } finally {
       await host.stop();
+    }
+  });
+});
+
+test.describe('a playground build on a plain static host', () => {
+  test.skip(!hasMocapData, 'needs MOCAP_DATA_DIR');
+
+  test('npm run build with a chosen clip runs from a sub-path; without a listing it offers drag and drop', async ({ page }) => {
+    test.setTimeout(300_000);
+    const out = mkdtempSync(path.join(tmpdir(), 'playground-build-'));
+    try {
+      const built = spawnSync(process.execPath, ['web/run-ts.mjs', 'web/deploy/build-cli.ts', 'playground', '--out', out, '--clips', 'asf-amc/02/02_01.amc'], { cwd: repoRoot, encoding: 'utf8' });
+      expect(built.status, built.stderr).toBe(0);
+      const host = await startStaticHost(out);
+      try {
+        const errors = watchForErrors(page);
+        await page.goto(host.url);
+        await openLibraryClip(page, 'asf-amc/02/02_01.amc', 343);
+        expect(errors).toEqual([]);
+        await page.route('**/mocap-data/index.json', (route) => route.fulfill({ status: 404, body: 'none' }));
+        await page.reload();
+        await expect(page.getByTestId('status')).toContainText('Drop .bvh or .asf + .amc files');
+      } finally {
+        await host.stop();
+      }
+    } finally {
+      rmSync(out, { recursive: true, force: true });
     }
   });
 });
