@@ -51,13 +51,7 @@ const SCHEMA = `
 `;
 
 /** One row of `GET <prefix>api/sessions` and `study-data sessions`. */
-export interface SessionSummary {
-  sessionId: string;
-  sessionKey: string;
-  participant: string;
-  protocolId: string;
-  protocolHash: string;
-  startedAt: string;
+export interface SessionSummary extends Omit<SessionHeader, 'recruitment'> {
   /** respondedAt of the trial with the highest sequence; null before the first trial. */
   lastTrialAt: string | null;
   trials: number;
