@@ -13,6 +13,7 @@ use mocap_codec::parse::{
 use mocap_codec::Error;
 use proptest::prelude::*;
 use std::collections::HashMap;
+use std::path::Path;
 
 fn read(rel: &str) -> String {
     let path = data_dir().join(rel);
@@ -91,7 +92,7 @@ fn fps_and_units_come_from_the_metadata() {
     assert_eq!(header.motion.frame_rate, 1.0 / 0.008333);
 }
 
-/// Max deviation (cm) of our FK from a reference CSV over every listed frame and point.
+/// Max deviation (cm) of our FK from a reference CSV (tests/fixtures/fk-reference) over every listed frame and point.
 fn reference_deviation(clip_rel: &str, csv_rel: &str) -> f64 {
     let clip = load_shared_clip(clip_rel);
     let kinematics = Kinematics::new(&clip.skeleton).expect("plannable");
@@ -99,7 +100,9 @@ fn reference_deviation(clip_rel: &str, csv_rel: &str) -> f64 {
     let mut worst = 0.0f64;
     let mut points = 0;
     let mut per_frame: HashMap<usize, usize> = HashMap::new();
-    for line in read(csv_rel).lines().skip(1) {
+    let csv = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/fk-reference").join(csv_rel))
+        .unwrap_or_else(|e| panic!("{csv_rel}: {e}"));
+    for line in csv.lines().skip(1) {
         let cells: Vec<&str> = line.split(',').collect();
         let frame: usize = cells[0].parse().expect("frame");
         let joint = clip
@@ -125,8 +128,8 @@ fn reference_deviation(clip_rel: &str, csv_rel: &str) -> f64 {
 
 #[test]
 fn forward_kinematics_matches_the_reference_positions() {
-    assert!(reference_deviation("asf-amc/02/02_01.amc", "reference/02_01_positions_cm.csv") < 1e-4);
-    assert!(reference_deviation("asf-amc/61/61_04.amc", "reference/61_04_positions_cm.csv") < 1e-4);
+    assert!(reference_deviation("asf-amc/02/02_01.amc", "02_01_positions_cm.csv") < 1e-4);
+    assert!(reference_deviation("asf-amc/61/61_04.amc", "61_04_positions_cm.csv") < 1e-4);
 }
 
 #[test]
