@@ -27,7 +27,7 @@ function details(session: StudySession, random: () => number): AnswerDetails {
       ? { kind: '2afc' as const, choice: (right ? trial.referenceSide : other) as 'left' | 'right' }
       : trial.kind === 'dscqs'
         ? { kind: 'dscqs' as const, a: 5, b: 3 }
-        : { kind: 'rating' as const, score: 4.5 };
+        : { kind: trial.kind as 'rating' | 'crowd', score: 4.5 };
   return { response, rtMs: 500, timing, presentedAt: new Date().toISOString(), cr: null, databaseSha256: null };
 }
 
@@ -100,17 +100,30 @@ describe('study session', () => {
     expect(interrupted.thresholds).toEqual(straight.thresholds);
   });
 
-  it('ignores an answer to a trial that is no longer on screen', async () => {
+  /** A fresh 2AFC session on its first trial. */
+  async function atFirstTrial(dbName: string) {
     const protocol = load('test/2afc-fast.json');
-    const store = await StudyStore.open('double');
+    const store = await StudyStore.open(dbName);
     const session = await StudySession.open(store, { protocol, protocolHash: 'h', participant: 'p', recruitment: {}, uploads: false });
     await session.acceptConsent();
     await session.continue();
-    const trial = session.currentTrial()!;
+    return { store, session, trial: session.currentTrial()! };
+  }
+
+  it('ignores an answer to a trial that is no longer on screen', async () => {
+    const { store, session, trial } = await atFirstTrial('double');
     const answer = details(session, rngFor('x'));
     expect(await session.answer(trial, answer)).not.toBeNull();
     expect(await session.answer(trial, answer)).toBeNull();
     expect(await session.trials()).toHaveLength(1);
+    store.close();
+  });
+
+  it('refuses an answer of another trial kind and stores nothing', async () => {
+    const { store, session, trial } = await atFirstTrial('wrong-kind');
+    await expect(session.answer(trial, { ...details(session, rngFor('x')), response: { kind: 'rating', score: 3 } })).rejects.toThrow(/is 2afc, the answer is rating/);
+    expect(await session.trials()).toHaveLength(0);
+    expect(session.currentTrial()).toEqual(trial);
     store.close();
   });
 

@@ -5,8 +5,10 @@
  * the file is current (regenerate with `npm run simulate -- schema`).
  */
 import { QUEST_PLUS_PARAMS_SCHEMA } from './quest-plus.ts';
-import { DSCQS_PARAMS_SCHEMA, RATING_PARAMS_SCHEMA } from './rating-params.ts';
+import type { SchemaType } from './schema-type.ts';
 import { STAIRCASE_PARAMS_SCHEMA } from './staircase.ts';
+import { DSCQS_PARAMS_SCHEMA } from './trial-kinds/dscqs.ts';
+import { RATING_PARAMS_SCHEMA } from './trial-kinds/rating.ts';
 
 export const PROCEDURE_PARAM_SCHEMAS = {
   staircase: STAIRCASE_PARAMS_SCHEMA,
@@ -16,6 +18,8 @@ export const PROCEDURE_PARAM_SCHEMAS = {
 } as const;
 
 export type ProcedureType = keyof typeof PROCEDURE_PARAM_SCHEMAS;
+/** A procedure's params as its schema describes them (with the schema defaults filled in). */
+export type ProcedureParams<T extends ProcedureType> = SchemaType<(typeof PROCEDURE_PARAM_SCHEMAS)[T]>;
 export const ADAPTIVE_TYPES: readonly ProcedureType[] = ['staircase', 'quest-plus'];
 
 const id = { type: 'string', pattern: '^[A-Za-z0-9_.-]+$', minLength: 1, maxLength: 64 } as const;

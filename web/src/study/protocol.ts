@@ -4,9 +4,10 @@
  */
 import Ajv, { type ErrorObject } from 'ajv';
 import type { QuestPlusParams } from './quest-plus.ts';
-import type { DscqsParams, RatingParams } from './rating-params.ts';
 import { protocolSchema, type ProcedureType } from './protocol-schema.ts';
 import type { StaircaseParams } from './staircase.ts';
+import type { DscqsParams } from './trial-kinds/dscqs.ts';
+import type { RatingParams } from './trial-kinds/rating.ts';
 
 export interface Page {
   title: string;

@@ -6,7 +6,7 @@
  */
 import { CodecClient } from '../codec/codec-client.ts';
 import { fetchLibraryIndex } from '../library/clip-library.ts';
-import { SkeletonView, type CharacterSpec } from '../viewer/skeleton-view.ts';
+import { SkeletonView } from '../viewer/skeleton-view.ts';
 import { button, el, paragraphs } from './dom.ts';
 import { FrameTimer } from './frame-timing.ts';
 import type { Page, Protocol } from './protocol.ts';
@@ -16,8 +16,7 @@ import { LoadingScreen } from './loading-screen.ts';
 import { loadProtocol } from './protocol-library.ts';
 import { download, toCsv, toJson } from './results-export.ts';
 import type { ResultsTransport } from './results-transport.ts';
-import { scaleValues, type DscqsParams, type RatingParams } from './rating-params.ts';
-import type { SessionRecord, TrialResponse } from './study-records.ts';
+import type { SessionRecord } from './study-records.ts';
 import { StudySession } from './study-session.ts';
 import { StudyStore } from './study-store.ts';
 import { STUDY_CSS } from './study-styles.ts';
@@ -25,6 +24,8 @@ import { CrowdView } from './stimulus-crowd-view.ts';
 import { LoadError, StimulusPreparer, type LoadStep, type Stimulus } from './stimulus-preparer.ts';
 import { UploadSender } from './upload-sender.ts';
 import { plannedTestTrials, type TrialSpec } from './trial-plan.ts';
+import { trialControls, trialKind, type TrialResponse } from './trial-kinds/index.ts';
+import { wait, type ControlsContext, type TrialStage } from './trial-kinds/trial-kind.ts';
 
 /** Both characters share one colour: nothing on screen hints at which is the original. */
 const FIGURE_COLOR = '#c9ced8';
@@ -237,7 +238,8 @@ class StudyApp {
     this.grey.hidden = true;
     this.stageLabel.textContent = '';
     this.root.replaceChildren(this.progress(trial), el(this.document, 'h1', { text: trial.question }), this.stage, status, controls);
-    if (this.protocol.presentation.layout === 'crowd') this.crowdView ??= new CrowdView(this.canvas, FIGURE_COLOR);
+    const kind = trialKind(trial.kind);
+    if (kind.view === 'crowd') this.crowdView ??= new CrowdView(this.canvas, FIGURE_COLOR);
     else this.view ??= new SkeletonView(this.canvas);
     const stimulus = await this.preparer.prepare(trial);
     if (token !== this.presentationToken) return;
@@ -261,7 +263,9 @@ class StudyApp {
         }
       });
     };
-    const enable = this.buildControls(trial, controls, submit);
+    const context: ControlsContext = { document: this.document, protocol: this.protocol, setKeys: (handler) => this.setKeys(handler) };
+    const { elements, enable } = trialControls(trial.kind, context, trial, submit);
+    controls.append(...elements);
     this.live = { trial, sequence: this.session.record.answered, ready: false };
     const ready = () => {
       if (token !== this.presentationToken) return;
@@ -269,111 +273,24 @@ class StudyApp {
       enable();
       this.live = { trial, sequence: this.session.record.answered, ready: true };
     };
-    const presentation = trial.kind === 'dscqs' ? this.playDscqs(trial, stimulus, token) : this.playTogether(trial, stimulus);
+    const presentation = kind.present(this.stageFor(stimulus, token), trial, stimulus, this.protocol);
     if (this.options.fast) ready();
     else void presentation.then(ready);
   }
 
-  /** 2AFC, rating and crowd: all characters at once, for `loops` plays of the clip. */
-  private playTogether(trial: TrialSpec, stimulus: Stimulus): Promise<void> {
-    const figure = (motion: CharacterSpec['motion']): CharacterSpec => ({ motion, color: FIGURE_COLOR });
-    let characters: CharacterSpec[];
-    if (trial.kind === '2afc') {
-      const pair = [stimulus.original, stimulus.test.motion];
-      characters = (trial.referenceSide === 'left' ? pair : pair.reverse()).map(figure);
-    } else if (this.crowdView !== null) {
-      const behind = trial.crowd.map((m, i) => ({ motion: stimulus.crowd[i].motion, distanceM: m.distanceM, offsetM: m.offsetM }));
-      this.crowdView.show([{ motion: stimulus.test.motion, distanceM: 0, offsetM: 0 }, ...behind], stimulus.fps);
-      return wait(this.loopMs(stimulus));
-    } else {
-      characters = [figure(stimulus.original), figure(stimulus.test.motion)];
-    }
-    this.view!.show(characters, stimulus.fps);
-    return wait(this.loopMs(stimulus));
-  }
-
-  /** BT.500 DSCQS: A, grey, B, grey, A*, grey, B*; the reference hidden at A or B. */
-  private async playDscqs(trial: TrialSpec, stimulus: Stimulus, token: number): Promise<void> {
-    const params = this.protocol.procedure.params as DscqsParams;
-    const a = trial.referenceSide === 'A' ? stimulus.original : stimulus.test.motion;
-    const b = trial.referenceSide === 'A' ? stimulus.test.motion : stimulus.original;
-    const duration = params.stimulusMs > 0 ? params.stimulusMs : this.loopMs(stimulus);
-    const sequence: [string, CharacterSpec['motion']][] = [['A', a], ['B', b], ['A*', a], ['B*', b]];
-    for (const [i, [label, motion]] of sequence.entries()) {
-      if (token !== this.presentationToken) return;
-      if (i > 0) {
-        this.grey.hidden = false;
-        this.stageLabel.textContent = '';
-        await wait(params.greyMs);
-        this.grey.hidden = true;
-      }
-      this.stageLabel.textContent = label;
-      this.view!.show([{ motion, color: FIGURE_COLOR }], stimulus.fps);
-      await wait(duration);
-    }
-    this.stageLabel.textContent = 'Rate A and B';
-  }
-
-  private loopMs(stimulus: Stimulus): number {
-    const loops = this.protocol.presentation.loops ?? 1;
-    return (loops * 1000 * stimulus.original.frameCount) / stimulus.fps;
-  }
-
-  /** Builds the response controls disabled; returns the function that enables them. */
-  private buildControls(trial: TrialSpec, controls: HTMLElement, submit: (r: TrialResponse) => void): () => void {
-    const d = this.document;
-    const buttons: HTMLButtonElement[] = [];
-    const make = (label: string, testId: string, onClick: () => void) => {
-      const b = button(d, label, testId, onClick);
-      b.disabled = true;
-      buttons.push(b);
-      return b;
-    };
-    if (trial.kind === '2afc') {
-      const p = this.protocol.presentation;
-      controls.append(
-        make(p.leftLabel ?? 'Left', 'choose-left', () => submit({ kind: '2afc', choice: 'left' })),
-        make(p.rightLabel ?? 'Right', 'choose-right', () => submit({ kind: '2afc', choice: 'right' })),
-      );
-      this.setKeys((event) => {
-        if (event.key === 'ArrowLeft') buttons[0].click();
-        if (event.key === 'ArrowRight') buttons[1].click();
-      });
-    } else if (trial.kind === 'dscqs') {
-      const { scale } = this.protocol.procedure.params as DscqsParams;
-      const chosen: { a: number | null; b: number | null } = { a: null, b: null };
-      // Not in `buttons`: it enables once both A and B are rated, not with the scale.
-      const next = button(d, 'Next', 'next', () => {
-        if (chosen.a !== null && chosen.b !== null) submit({ kind: 'dscqs', a: chosen.a, b: chosen.b });
-      });
-      next.disabled = true;
-      const row = (which: 'a' | 'b') => {
-        const rowButtons: HTMLButtonElement[] = [];
-        const cells = scaleValues(scale).map((value) => {
-          const label = scale.labels?.[value - scale.min] ? `${value} ${scale.labels[value - scale.min]}` : String(value);
-          const b = make(label, `rate-${which}-${value}`, () => {
-            chosen[which] = value;
-            for (const other of rowButtons) other.classList.toggle('selected', other === b);
-            next.disabled = chosen.a === null || chosen.b === null;
-          });
-          rowButtons.push(b);
-          return b;
-        });
-        return el(d, 'div', { className: 'scale-row' }, [el(d, 'strong', { text: which.toUpperCase() }), ...cells]);
-      };
-      controls.append(row('a'), row('b'), next);
-    } else {
-      const { scale } = this.protocol.procedure.params as RatingParams;
-      controls.append(el(d, 'div', { className: 'scale-row' }, scaleValues(scale).map((value) =>
-        make(String(value), `rate-${value}`, () => submit({ kind: 'rating', score: value })),
-      )));
-      // Digit keys pick the whole-number scores.
-      this.setKeys((event) => {
-        if (/^[0-9]$/.test(event.key)) d.querySelector<HTMLButtonElement>(`[data-testid="rate-${event.key}"]`)?.click();
-      });
-    }
-    return () => {
-      for (const b of buttons) b.disabled = false;
+  /** The stage as this trial's kind sees it; `token` tells it when the screen has moved on. */
+  private stageFor(stimulus: Stimulus, token: number): TrialStage {
+    return {
+      showFigures: (motions) => this.view!.show(motions.map((motion) => ({ motion, color: FIGURE_COLOR })), stimulus.fps),
+      showCrowd: (members) => this.crowdView!.show(members, stimulus.fps),
+      grey: (shown) => {
+        this.grey.hidden = !shown;
+      },
+      label: (text) => {
+        this.stageLabel.textContent = text;
+      },
+      loopMs: () => ((this.protocol.presentation.loops ?? 1) * 1000 * stimulus.original.frameCount) / stimulus.fps,
+      current: () => token === this.presentationToken,
     };
   }
 
@@ -427,8 +344,4 @@ class StudyApp {
       }
     });
   }
-}
-
-function wait(ms: number): Promise<void> {
-  return new Promise((resolve) => setTimeout(resolve, ms));
 }

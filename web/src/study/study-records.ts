@@ -25,11 +25,6 @@ export interface SessionRecord {
   testStartedMs: number | null;
 }
 
-export type TrialResponse =
-  | { kind: '2afc'; choice: 'left' | 'right' }
-  | { kind: 'dscqs'; a: number; b: number }
-  | { kind: 'rating'; score: number };
-
 /** Per-trial presentation timing from requestAnimationFrame. */
 export interface FrameTiming {
   refreshHz: number | null;

@@ -6,7 +6,7 @@
  * twice (trial ids are stable, see trial-plan.ts).
  */
 import type { Protocol } from './protocol.ts';
-import type { FrameTiming, Phase, SessionRecord, TrialRecord, TrialResponse } from './study-records.ts';
+import type { FrameTiming, Phase, SessionRecord, TrialRecord } from './study-records.ts';
 import type { OutboxEntry, StudyStore } from './study-store.ts';
 import type { SessionEventName } from './upload-wire.ts';
 import {
@@ -19,6 +19,8 @@ import {
   type PlanState,
   type TrialSpec,
 } from './trial-plan.ts';
+import { scoreAnswer, trialKind, type TrialResponse } from './trial-kinds/index.ts';
+import type { ResponseColumns } from './trial-kinds/trial-kind.ts';
 
 export interface SessionStart {
   protocol: Protocol;
@@ -110,7 +112,7 @@ export class StudySession {
     const trial = this.currentTrial();
     if (trial === null) return [];
     const out = new Map<string, TrialSpec>();
-    for (const correct of trial.kind === '2afc' ? [true, false] : [null]) {
+    for (const correct of trialKind(trial.kind).outcomes) {
       const plan = advancePlan(this.ctx, this.state.plan, trial, correct);
       const next = this.trialFor(this.phaseAfterTrial(trial, plan), plan);
       if (next !== null) out.set(`${next.id}:${next.clip}:${next.knobValue}`, next);
@@ -142,9 +144,9 @@ export class StudySession {
   async answer(trial: TrialSpec, details: AnswerDetails): Promise<TrialRecord | null> {
     const current = this.currentTrial();
     if (current === null || current.id !== trial.id) return null;
-    const correct = scoreCorrect(trial, details.response);
-    const plan = advancePlan(this.ctx, this.state.plan, trial, correct);
-    const record = this.recordOf(trial, details, correct, plan);
+    const answer = scoreAnswer(trial, details.response);
+    const plan = advancePlan(this.ctx, this.state.plan, trial, answer.correct);
+    const record = this.recordOf(trial, details, answer, plan);
     const testStartedMs = this.state.testStartedMs ?? (trial.block === 'training' ? null : this.now());
     const next: SessionRecord = {
       ...this.state,
@@ -209,11 +211,9 @@ export class StudySession {
     return this.uploads ? entries : [];
   }
 
-  private recordOf(trial: TrialSpec, details: AnswerDetails, correct: boolean | null, plan: PlanState): TrialRecord {
-    const { response } = details;
+  private recordOf(trial: TrialSpec, details: AnswerDetails, answer: ResponseColumns, plan: PlanState): TrialRecord {
     const clip = this.ctx.protocol.stimuli.clips.find((c) => c.id === trial.clip);
     const trackState = trial.track !== null ? plan.tracks[trial.track] : undefined;
-    const scores = dscqsScores(trial, response);
     return {
       trialId: `${this.state.sessionKey}/${trial.id}`,
       sessionKey: this.state.sessionKey,
@@ -239,10 +239,7 @@ export class StudySession {
       params: JSON.stringify(trial.params),
       cr: details.cr,
       referenceSide: trial.referenceSide,
-      response: response.kind === '2afc' ? response.choice : response.kind === 'dscqs' ? `A=${response.a};B=${response.b}` : String(response.score),
-      correct,
-      ...scores,
-      score: response.kind === 'rating' ? response.score : null,
+      ...answer,
       rtMs: Math.round(details.rtMs),
       levelAfter: trackState?.level ?? null,
       reversals: trackState !== undefined && 'reversalLevels' in trackState ? trackState.reversalLevels.length : null,
@@ -274,14 +271,4 @@ function event(name: SessionEventName, session: SessionRecord, at: string): Outb
 
 function randomHex(bytes: number): string {
   return [...crypto.getRandomValues(new Uint8Array(bytes))].map((b) => b.toString(16).padStart(2, '0')).join('');
-}
-
-function scoreCorrect(trial: TrialSpec, response: TrialResponse): boolean | null {
-  return response.kind === '2afc' ? response.choice === trial.referenceSide : null;
-}
-
-function dscqsScores(trial: TrialSpec, response: TrialResponse) {
-  if (response.kind !== 'dscqs') return { scoreA: null, scoreB: null, scoreReference: null, scoreTest: null, difference: null };
-  const [reference, test] = trial.referenceSide === 'A' ? [response.a, response.b] : [response.b, response.a];
-  return { scoreA: response.a, scoreB: response.b, scoreReference: reference, scoreTest: test, difference: reference - test };
 }

@@ -8,8 +8,8 @@ import { adaptiveProcedure, type AdaptiveState } from './adaptive-procedure.ts';
 import type { CodecParamValues, Protocol, RatingCase } from './protocol.ts';
 import { ADAPTIVE_TYPES } from './protocol-schema.ts';
 import { rngFor, shuffled } from './random.ts';
+import { kindOf, trialKind, type TrialKindName } from './trial-kinds/index.ts';
 
-export type TrialKind = '2afc' | 'dscqs' | 'rating';
 export type TrialBlock = 'training' | 'test' | 'catch';
 
 export interface TrialSpec {
@@ -18,7 +18,7 @@ export interface TrialSpec {
   /** Position among the trials of its block (0-based). */
   index: number;
   block: TrialBlock;
-  kind: TrialKind;
+  kind: TrialKindName;
   procedure: string;
   track: string | null;
   caseId: string | null;
@@ -32,8 +32,8 @@ export interface TrialSpec {
   knob: string;
   knobValue: number;
   params: CodecParamValues;
-  /** 2AFC: where the original is. DSCQS: whether the original is A or B. */
-  referenceSide: 'left' | 'right' | 'A' | 'B' | null;
+  /** One of the kind's `referenceSides` (2AFC: `left`/`right`, where the original is; DSCQS: `A`/`B`). */
+  referenceSide: string | null;
   crowd: { knobValue: number; distanceM: number; offsetM: number }[];
 }
 
@@ -49,12 +49,6 @@ export interface PlanState {
 export interface PlanContext {
   protocol: Protocol;
   participant: string;
-}
-
-export function kindOf(protocol: Protocol): TrialKind {
-  if (protocol.procedure.type === 'dscqs') return 'dscqs';
-  if (protocol.procedure.type === 'rating') return 'rating';
-  return '2afc';
 }
 
 export function isAdaptive(protocol: Protocol): boolean {
@@ -75,11 +69,10 @@ export function knobValueOf(protocol: Protocol, level: number): number {
   return map === undefined ? level : Math.round((map.offset + map.scale * level) * 1e9) / 1e9;
 }
 
-function referenceSide(ctx: PlanContext, kind: TrialKind, id: string): TrialSpec['referenceSide'] {
-  const heads = rngFor(ctx.protocol.seed, ctx.participant, 'reference', id)() < 0.5;
-  if (kind === '2afc') return heads ? 'left' : 'right';
-  if (kind === 'dscqs') return heads ? 'A' : 'B';
-  return null;
+function referenceSide(ctx: PlanContext, kind: TrialKindName, id: string): TrialSpec['referenceSide'] {
+  const sides = trialKind(kind).referenceSides;
+  if (sides === null) return null;
+  return sides[rngFor(ctx.protocol.seed, ctx.participant, 'reference', id)() < 0.5 ? 0 : 1];
 }
 
 function makeTrial(
@@ -147,14 +140,13 @@ export function nextTrainingTrial(ctx: PlanContext, state: PlanState): TrialSpec
   const training = ctx.protocol.training?.trials ?? [];
   const t = training[state.trainingDone];
   if (t === undefined) return null;
-  const kind = kindOf(ctx.protocol);
-  // Rating training reuses the first case's condition fields only for labelling.
+  // Training of a case procedure gets a case of its own, for its condition label only.
   return makeTrial(ctx, {
     block: 'training',
     index: state.trainingDone,
     clip: t.clip,
     level: t.level,
-    ratingCase: kind === '2afc' ? undefined : { id: `training-${state.trainingDone}`, clip: t.clip, level: t.level, condition: t.label },
+    ratingCase: isAdaptive(ctx.protocol) ? undefined : { id: `training-${state.trainingDone}`, clip: t.clip, level: t.level, condition: t.label },
   });
 }
 
