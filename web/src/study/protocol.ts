@@ -3,11 +3,8 @@
  * cross-references a schema cannot express), and the hash stored with every result.
  */
 import Ajv, { type ErrorObject } from 'ajv';
-import type { QuestPlusParams } from './quest-plus.ts';
-import { protocolSchema, type ProcedureType } from './protocol-schema.ts';
+import { protocolSchema, type ProcedureParams, type ProcedureType } from './protocol-schema.ts';
 import type { StaircaseParams } from './staircase.ts';
-import type { DscqsParams } from './trial-kinds/dscqs.ts';
-import type { RatingParams } from './trial-kinds/rating.ts';
 
 export interface Page {
   title: string;
@@ -47,7 +44,8 @@ export interface Protocol {
   };
   procedure: {
     type: ProcedureType;
-    params: StaircaseParams | QuestPlusParams | DscqsParams | RatingParams;
+    /** As the schema of `type` describes them; `procedureParams` (trial-kinds) reads them typed. */
+    params: ProcedureParams<ProcedureType>;
     tracks?: { id: string; clip: string }[];
     interleave?: 'alternate' | 'random';
     cases?: RatingCase[];
