@@ -1,30 +1,38 @@
 /**
  * What the participant sees while the study loads (before consent): one progress bar over the
- * bytes still to come, and a line per step (codec, clips, database). A failure names the step
- * and what the participant can do; nothing they answered is at stake yet.
+ * bytes to come, and a line per step (codec, clips, database). Steps whose bytes the page
+ * cannot hear arriving (the codec: the worker fetches its own module) count in full once done.
+ * A failure names the step and what the participant can do; nothing they answered is at
+ * stake yet.
  */
 import { el } from './dom.ts';
 import type { LoadProgress, LoadStep } from './stimulus-preparer.ts';
 
 const STEP_LABELS: Record<LoadStep, string> = { codec: 'Codec', clips: 'Motion clips', database: 'Primitive database' };
 
+/** A step of this study and its size as the site states it (null: unknown, e.g. the dev server's text clips). */
+export interface LoadingStep {
+  step: LoadStep;
+  bytes: number | null;
+}
+
 export class LoadingScreen {
   private readonly bar: HTMLElement;
   private readonly summary: HTMLElement;
   private readonly lines = new Map<LoadStep, HTMLElement>();
-  private readonly progress = new Map<LoadStep, LoadProgress>();
+  private readonly received = new Map<LoadStep, number>();
+  private readonly finished = new Set<LoadStep>();
+  private readonly sizes: Map<LoadStep, number | null>;
+  /** All steps' bytes, when the site states every one. */
+  private readonly total: number | null;
 
-  /** `steps`: the ones this study has; `knownBytes`: everything the site says it will download. */
-  constructor(
-    document: Document,
-    root: HTMLElement,
-    steps: LoadStep[],
-    private readonly knownBytes: number | null,
-  ) {
+  constructor(document: Document, root: HTMLElement, steps: LoadingStep[]) {
+    this.sizes = new Map(steps.map((s) => [s.step, s.bytes]));
+    this.total = steps.every((s) => s.bytes !== null) ? steps.reduce((sum, s) => sum + s.bytes!, 0) : null;
     this.bar = el(document, 'div', { attrs: { style: 'width:0%' } });
     this.summary = el(document, 'p', { className: 'muted', testId: 'loading-bytes', text: 'Starting…' });
-    const list = el(document, 'ul', { className: 'loading-steps' }, steps.map((step) => {
-      const line = el(document, 'li', { testId: `loading-${step}`, text: `${STEP_LABELS[step]}: waiting` });
+    const list = el(document, 'ul', { className: 'loading-steps' }, steps.map(({ step }) => {
+      const line = el(document, 'li', { testId: `loading-${step}`, text: `${STEP_LABELS[step]}: loading…` });
       this.lines.set(step, line);
       return line;
     }));
@@ -36,19 +44,19 @@ export class LoadingScreen {
     ]));
   }
 
-  update(progress: LoadProgress): void {
-    this.progress.set(progress.step, progress);
-    const { bytesDone, bytesTotal, done } = progress;
+  update({ step, bytesDone, bytesTotal, done }: LoadProgress): void {
+    const size = this.sizes.get(step) ?? bytesTotal;
+    this.received.set(step, done && size !== null ? size : bytesDone);
+    if (done) this.finished.add(step);
     const kib = (bytes: number) => `${Math.round(bytes / 1024)} KiB`;
-    this.lines.get(progress.step)!.textContent = `${STEP_LABELS[progress.step]}: ${
-      done ? 'ready' : bytesTotal !== null ? `${kib(bytesDone)} of ${kib(bytesTotal)}` : bytesDone > 0 ? kib(bytesDone) : 'loading…'
+    this.lines.get(step)!.textContent = `${STEP_LABELS[step]}: ${
+      done ? 'ready' : size !== null ? `${kib(bytesDone)} of ${kib(size)}` : bytesDone > 0 ? kib(bytesDone) : 'loading…'
     }`;
-    const received = [...this.progress.values()].reduce((sum, p) => sum + p.bytesDone, 0);
-    const stepsDone = [...this.progress.values()].filter((p) => p.done).length / this.lines.size;
-    // Bytes drive the bar where the site says how many; otherwise the steps do.
-    const fraction = this.knownBytes !== null && this.knownBytes > 0 ? Math.min(1, received / this.knownBytes) : stepsDone;
+    const received = [...this.received.values()].reduce((sum, b) => sum + b, 0);
+    // Bytes drive the bar where the site says how many; otherwise the finished steps do.
+    const fraction = this.total !== null && this.total > 0 ? Math.min(1, received / this.total) : this.finished.size / this.lines.size;
     this.bar.style.width = `${(100 * fraction).toFixed(1)}%`;
     this.bar.parentElement!.setAttribute('aria-valuenow', (100 * fraction).toFixed(0));
-    this.summary.textContent = this.knownBytes !== null ? `${kib(received)} of ${kib(this.knownBytes)}` : `${kib(received)} loaded`;
+    this.summary.textContent = this.total !== null ? `${kib(received)} of ${kib(this.total)}` : `${kib(received)} loaded`;
   }
 }

@@ -70,32 +70,36 @@ export class StimulusPreparer {
     }
   }
 
-  /** Loads the codec, every clip and the database; a failure names the step that failed. */
+  /**
+   * Loads the codec, every clip and the database; a failure names the step that failed. The
+   * downloads start at once, beside the codec's own download and compile, and reach the worker
+   * once it is ready.
+   */
   async load(onProgress: (progress: LoadProgress) => void): Promise<void> {
     const tell = (step: LoadStep, bytesDone: number, bytesTotal: number | null, done = false) => onProgress({ step, bytesDone, bytesTotal, done });
-    await runStep('codec', () => this.checkCodec());
-    tell('codec', 0, null, true);
+    const codec = runStep('codec', () => this.checkCodec()).then(() => tell('codec', 0, null, true));
 
     const clips = this.protocol.stimuli.clips;
     const sizes = clips.map((c) => this.entries.get(c.file)!.stream?.bytes ?? null);
     const total = sizes.every((b) => b !== null) ? sizes.reduce((a, b) => a! + b!, 0) : null;
     const done = clips.map(() => 0);
     const sum = () => done.reduce((a, b) => a + b, 0);
-    await runStep('clips', () => Promise.all(clips.map(async (clip, i) => {
+    const originals = runStep('clips', () => Promise.all(clips.map(async (clip, i) => {
       const entry = this.entries.get(clip.file)!;
       const source = await loadIndexedClip(entry, (bytes) => {
         done[i] = bytes;
         tell('clips', sum(), total);
       });
+      await codec;
       const motion = await this.client.call({ kind: 'loadClip', clipKey: `study:${clip.id}`, source });
       this.originals.set(clip.id, { motion, fps: entry.fps ?? motion.frameRate });
-    })));
-    tell('clips', sum(), total, true);
+    }))).then(() => tell('clips', sum(), total, true));
 
-    if (this.needsDatabase()) {
-      await runStep('database', () => this.loadDatabase((bytes) => tell('database', bytes, this.database?.bytes ?? null)));
-      tell('database', this.database?.bytes ?? 0, this.database?.bytes ?? null, true);
-    }
+    const database = !this.needsDatabase()
+      ? Promise.resolve()
+      : runStep('database', () => this.loadDatabase(codec, (bytes) => tell('database', bytes, this.database?.bytes ?? null)))
+        .then(() => tell('database', this.database?.bytes ?? 0, this.database?.bytes ?? null, true));
+    await Promise.all([codec, originals, database]);
   }
 
   private async checkCodec(): Promise<void> {
@@ -110,22 +114,27 @@ export class StimulusPreparer {
   }
 
   /** The `primitives` codec cannot encode without a database; other codecs need none. */
-  private needsDatabase(): boolean {
+  needsDatabase(): boolean {
     const { codec, primitiveDatabase } = this.protocol.stimuli;
     return codec === 'primitives' || primitiveDatabase !== undefined;
   }
 
-  /** The build's database (checked against its SHA-256), or, on the dev server, one trained here. */
-  private async loadDatabase(onBytes: (bytes: number) => void): Promise<void> {
+  /**
+   * The build's database (checked against its SHA-256), or, on the dev server, one trained
+   * here; either goes to the worker once `codec` (its start) resolved.
+   */
+  private async loadDatabase(codec: Promise<void>, onBytes: (bytes: number) => void): Promise<void> {
     if (this.database !== undefined) {
       const bytes = await fetchBytes(this.database.file, onBytes);
       const sha256 = await sha256Hex(bytes);
       if (sha256 !== this.database.sha256) throw new Error(`${this.database.file}: the download is damaged (SHA-256 ${sha256.slice(0, 12)}…, expected ${this.database.sha256.slice(0, 12)}…)`);
+      await codec;
       await this.client.call({ kind: 'loadPrimitiveDatabase', bytes });
       this.databaseSha256 = sha256;
       return;
     }
     const training = this.protocol.stimuli.primitiveDatabase?.training ?? THESIS_TRAINING_CLIPS;
+    await codec;
     const { bytes } = await buildLibraryDatabase(this.client, this.index, training);
     this.databaseSha256 = await sha256Hex(bytes);
   }

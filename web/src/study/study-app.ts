@@ -21,7 +21,7 @@ import { StudySession } from './study-session.ts';
 import { StudyStore } from './study-store.ts';
 import { STUDY_CSS } from './study-styles.ts';
 import { CrowdView } from './stimulus-crowd-view.ts';
-import { LoadError, StimulusPreparer, type LoadStep, type Stimulus } from './stimulus-preparer.ts';
+import { LoadError, StimulusPreparer, type Stimulus } from './stimulus-preparer.ts';
 import { UploadSender } from './upload-sender.ts';
 import { plannedTestTrials, type TrialSpec } from './trial-plan.ts';
 import { trialControls, trialKind, type TrialResponse } from './trial-kinds/index.ts';
@@ -109,10 +109,12 @@ export async function startStudy(document: Document, options: StudyOptions): Pro
 
     const index = await fetchLibraryIndex();
     const preparer = new StimulusPreparer(new CodecClient(), protocol, index, site.database);
-    const steps: LoadStep[] = ['codec', 'clips', ...(protocol.stimuli.codec === 'primitives' || protocol.stimuli.primitiveDatabase !== undefined ? ['database' as const] : [])];
     const clipBytes = protocol.stimuli.clips.map((c) => index.clips.find((e) => e.id === c.file)?.stream?.bytes ?? null);
-    const knownBytes = clipBytes.every((b) => b !== null) ? clipBytes.reduce((a, b) => a! + b!, 0) + (site.database?.bytes ?? 0) : null;
-    const loading = new LoadingScreen(document, root, steps, knownBytes);
+    const loading = new LoadingScreen(document, root, [
+      { step: 'codec', bytes: manifest.codec?.bytes ?? null },
+      { step: 'clips', bytes: clipBytes.every((b) => b !== null) ? clipBytes.reduce((a, b) => a! + b!, 0) : null },
+      ...(preparer.needsDatabase() ? [{ step: 'database' as const, bytes: site.database?.bytes ?? null }] : []),
+    ]);
     await preparer.load((progress) => loading.update(progress));
 
     const app = new StudyApp(document, root, session, preparer, options, sender);
