@@ -49,7 +49,7 @@ export interface TrialControls {
 export type ResponseColumns = Pick<TrialRecord, 'response' | 'correct' | 'scoreA' | 'scoreB' | 'scoreReference' | 'scoreTest' | 'difference' | 'score'>;
 
 /** In the record's column order, so `{ ...UNSCORED, … }` keeps the stored JSON's key order. */
-export const UNSCORED: ResponseColumns = {
+export const UNSCORED: Readonly<ResponseColumns> = {
   response: '',
   correct: null,
   scoreA: null,
