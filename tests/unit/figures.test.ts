@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { formatCm, formatKbps, formatRatio } from '../../web/src/playground/figures.ts';
 import { SLIDER_STEPS, knobScale } from '../../web/src/playground/knob-scale.ts';
-import type { CodecParam } from '../../web/src/codec/wasm-codec.ts';
+import type { NumberParam } from '../../web/src/playground/knob-scale.ts';
 
 describe('figures', () => {
   it('writes ratios, rates and errors the way the page shows them', () => {
@@ -15,10 +15,10 @@ describe('figures', () => {
 });
 
 describe('knobScale', () => {
-  const alpha: CodecParam = { name: 'alpha', kind: 'number', default: 0.05, min: 0.001, max: 1, step: 0.001, description: '' };
+  const alpha: NumberParam = { name: 'alpha', kind: 'number', default: 0.05, min: 0.001, max: 1, step: 0.001, integer: false, description: '' };
 
-  it('is logarithmic over decades and hits both ends exactly', () => {
-    const scale = knobScale(alpha);
+  it('follows a log scale where the codec declares one and hits both ends exactly', () => {
+    const scale = knobScale(alpha, 'log');
     expect(scale.logarithmic).toBe(true);
     expect(scale.toValue(0)).toBe(0.001);
     expect(scale.toValue(SLIDER_STEPS)).toBe(1);
@@ -27,9 +27,9 @@ describe('knobScale', () => {
     expect(scale.toValue(scale.toPosition(0.05))).toBeCloseTo(0.05, 2);
   });
 
-  it('is linear over a narrow range and snaps to the step', () => {
-    const qp: CodecParam = { name: 'qp', kind: 'number', default: 9, min: 4, max: 16, step: 1, description: '' };
-    const scale = knobScale(qp);
+  it('follows a linear scale where the codec declares one and snaps to the step', () => {
+    const qp: NumberParam = { name: 'qp', kind: 'number', default: 9, min: 4, max: 16, step: 1, integer: true, description: '' };
+    const scale = knobScale(qp, 'linear');
     expect(scale.logarithmic).toBe(false);
     expect(scale.toValue(SLIDER_STEPS / 2)).toBe(10);
     expect(scale.toPosition(10)).toBe(SLIDER_STEPS / 2);

@@ -14,13 +14,17 @@ const WAVELET: CodecDescription = {
   name: 'wavelet',
   description: '',
   knob: 'alpha',
-  params: [{ name: 'alpha', kind: 'number', default: 0.1, min: 0.001, max: 1, step: 0.001, description: '' }],
+  knobScale: 'log',
+  capabilities: { embedded: false, needsDatabase: false, sequential: false },
+  params: [{ name: 'alpha', kind: 'number', default: 0.1, min: 0.001, max: 1, step: 0.001, integer: false, description: '' }],
 };
 const LOSSLESS: CodecDescription = {
   name: 'lossless',
   description: '',
   knob: 'segment',
-  params: [{ name: 'segment', kind: 'number', default: 1024, min: 1, max: 65536, step: 1, description: '' }],
+  knobScale: 'log',
+  capabilities: { embedded: false, needsDatabase: false, sequential: false },
+  params: [{ name: 'segment', kind: 'number', default: 1024, min: 1, max: 65536, step: 1, integer: true, description: '' }],
 };
 
 describe('share URL', () => {

@@ -7,7 +7,7 @@ import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { Clip, codecList, decodeStream, encodeClip, evaluateCodec, initSync } from '../../wasm/pkg/mocap_codec.js';
+import { Clip, codecList, decodeStream, encodeClip, evaluateCodec, initSync, measureDecoded } from '../../wasm/pkg/mocap_codec.js';
 import type { CodecDescription, EvaluationReport } from '../../web/src/codec/wasm-codec.ts';
 import { hasMocapData, mocapFile, repoRoot } from '../data-dir.ts';
 
@@ -39,6 +39,16 @@ describe('codec list', () => {
     const wavelet = codecs.find((c) => c.name === 'wavelet');
     expect(wavelet?.knob).toBe('alpha');
     expect(wavelet?.params.find((p) => p.name === 'alpha')?.kind).toBe('number');
+  });
+
+  it('tells each codec\'s capabilities and knob scale, as `mocap-codec codecs --json` does', () => {
+    const codecs = JSON.parse(codecList()) as CodecDescription[];
+    const capabilities = Object.fromEntries(codecs.map((c) => [c.name, c.capabilities]));
+    expect(capabilities.spiht).toEqual({ embedded: true, needsDatabase: false, sequential: false });
+    expect(capabilities.primitives).toEqual({ embedded: false, needsDatabase: true, sequential: true });
+    expect(codecs.find((c) => c.name === 'wavelet')?.knobScale).toBe('log');
+    expect(existsSync(CLI), `${CLI} (built by \`cargo build --release\`)`).toBe(true);
+    expect(JSON.parse(execFileSync(CLI, ['codecs', '--json'], { encoding: 'utf8' }))).toEqual(codecs);
   });
 });
 
@@ -90,6 +100,26 @@ describe.skipIf(!hasMocapData)('wavelet codec on 02_01 (walk)', () => {
     }
     expect(coarse.cr).toBeGreaterThan(fine.cr);
     expect(coarse.pos_err_mean_cm).toBeGreaterThan(fine.pos_err_mean_cm);
+  });
+
+  it('summarises the clip as the native CLI\'s `info --json` does', () => {
+    const cli = execFileSync(CLI, ['info', mocapFile(WALK), '--json'], { encoding: 'utf8' });
+    expect(JSON.parse(clip.info())).toEqual(JSON.parse(cli));
+  });
+
+  it('measures a stream it did not encode itself as evaluateCodec reports it, timings apart', () => {
+    const params = JSON.stringify({ alpha: 0.05 });
+    const stream = encodeClip(clip, 'wavelet', params);
+    const decoded = decodeStream(stream);
+    try {
+      const measured = JSON.parse(measureDecoded(clip, 'wavelet', params, stream, decoded, 3.43, 0)) as EvaluationReport;
+      const evaluated = evaluate(clip, 0.05);
+      expect(measured.encode_us_per_frame).toBeCloseTo((3.43 * 1000) / WALK_FRAMES, 9);
+      const untimed = (r: EvaluationReport) => ({ ...r, encode_us_per_frame: 0, decode_us_per_frame: 0 });
+      expect(untimed(measured)).toEqual(untimed(evaluated));
+    } finally {
+      decoded.free();
+    }
   });
 
   it('writes the same bytes as the native CLI', () => {

@@ -27,6 +27,9 @@ pub enum Error {
     InvalidParameter { name: String, message: String },
     /// Reading or writing a file failed.
     Io { path: String, message: String },
+    /// An answer that could not be written as JSON (`what` names it): a bug in a `Serialize`
+    /// impl, never the caller's input.
+    Serialise { what: String, message: String },
 }
 
 /// Result alias used throughout the crate.
@@ -80,6 +83,7 @@ impl fmt::Display for Error {
             ),
             Error::InvalidParameter { name, message } => write!(f, "parameter `{name}`: {message}"),
             Error::Io { path, message } => write!(f, "{path}: {message}"),
+            Error::Serialise { what, message } => write!(f, "{what} cannot be written as JSON: {message}"),
         }
     }
 }

@@ -8,9 +8,11 @@
 //! - [`codec`]: the codec trait, the registry and one module per codec.
 //! - [`blend`]: temporal blending of two clips through their most similar frames (ch. 4).
 //! - [`eval`]: compression ratio, bitrate and error metrics shared by CLI, tests and web.
+//! - [`boundary`]: the JSON answers of the WASM bindings and the CLI, and their TypeScript types.
 
 pub mod bitstream;
 pub mod blend;
+pub mod boundary;
 pub mod codec;
 pub mod entropy;
 pub mod error;

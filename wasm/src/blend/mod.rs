@@ -42,6 +42,7 @@ impl Default for BlendOptions {
 
 /// Where the transition was placed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(test, derive(ts_rs::TS))]
 pub struct Transition {
     /// First blended frame of A.
     pub from_frame: usize,

@@ -5,7 +5,7 @@
 //! sign and exponent changes) and the differences are entropy coded.
 
 use super::params::{ParamKind, ParamSpec, Params};
-use super::{Codec, CodecInfo, Encoded, Resources, SegmentDecoder};
+use super::{Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources, SegmentDecoder};
 use crate::bitstream::container::{Segment, StreamHeader};
 use crate::entropy::{decode_coefficients, encode_coefficients};
 use crate::error::{Error, Result};
@@ -20,6 +20,12 @@ impl Codec for LosslessCodec {
             description:
                 "Exact reference: frame-to-frame differences of the float bits, entropy coded.",
             knob: "segment",
+            knob_scale: KnobScale::Log,
+            capabilities: Capabilities {
+                embedded: false,
+                needs_database: false,
+                sequential: false,
+            },
             params: vec![ParamSpec {
                 name: "segment",
                 kind: ParamKind::Number {

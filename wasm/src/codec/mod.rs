@@ -19,14 +19,44 @@ use crate::model::{Clip, Skeleton};
 use params::{ParamSpec, Params};
 use serde::Serialize;
 
-/// What a codec tells front ends about itself.
+/// What a codec tells front ends about itself, so they ask the descriptor what a codec can do
+/// instead of comparing its name (as Symphonia's codec registry describes its decoders).
 #[derive(Debug, Clone, Serialize)]
+#[cfg_attr(test, derive(ts_rs::TS))]
 pub struct CodecInfo {
     pub name: &'static str,
     pub description: &'static str,
     /// The one parameter a user moves to trade size for quality.
     pub knob: &'static str,
+    /// How a slider should map to the knob's range.
+    #[serde(rename = "knobScale")]
+    pub knob_scale: KnobScale,
+    pub capabilities: Capabilities,
     pub params: Vec<ParamSpec>,
+}
+
+/// What a codec's streams allow and what its encoder and decoder need.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[cfg_attr(test, derive(ts_rs::TS))]
+#[serde(rename_all = "camelCase")]
+pub struct Capabilities {
+    /// Every segment's payload has decodable prefixes: a stream can be cut to a lower rate
+    /// without re-encoding (`truncateStream`, `mocap-codec truncate`).
+    pub embedded: bool,
+    /// Encode and decode need [`Resources::primitive_database`].
+    pub needs_database: bool,
+    /// Segments must be decoded in stream order, each once (see [`SegmentDecoder`]).
+    pub sequential: bool,
+}
+
+/// How a knob's value follows a slider: `log` for knobs spanning decades, where most of the
+/// trade-off happens at the small values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[cfg_attr(test, derive(ts_rs::TS))]
+#[serde(rename_all = "lowercase")]
+pub enum KnobScale {
+    Linear,
+    Log,
 }
 
 /// Data a codec may need beyond the clip and its parameters: loaded once by a front end and
@@ -47,7 +77,10 @@ pub struct Encoded {
     pub segments: Vec<Segment>,
 }
 
-/// Decodes the segments of one stream, in any order.
+/// Decodes the segments of one stream. A codec whose [`Capabilities::sequential`] is false
+/// decodes its segments in any order, each independently; a sequential one (`primitives`, whose
+/// segments continue the previous one's state) accepts only the next segment in stream order
+/// and refuses any other with [`Error::Unsupported`].
 pub trait SegmentDecoder {
     /// Samples (`frame_count × channels`, row-major) of one segment.
     fn decode_segment(

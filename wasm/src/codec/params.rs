@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 
 /// What values a parameter takes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(test, derive(ts_rs::TS))]
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum ParamKind {
     /// A number in `[min, max]`; `integer` ones must be whole.
@@ -18,6 +19,7 @@ pub enum ParamKind {
 
 /// One declared parameter.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(test, derive(ts_rs::TS))]
 pub struct ParamSpec {
     pub name: &'static str,
     #[serde(flatten)]
@@ -27,6 +29,7 @@ pub struct ParamSpec {
 
 /// A resolved parameter value.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(test, derive(ts_rs::TS))]
 #[serde(untagged)]
 pub enum ParamValue {
     Number(f64),
@@ -35,6 +38,7 @@ pub enum ParamValue {
 
 /// A complete, validated parameter set (every declared parameter has a value).
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
+#[cfg_attr(test, derive(ts_rs::TS))]
 pub struct Params(BTreeMap<String, ParamValue>);
 
 impl Params {

@@ -26,7 +26,7 @@
 use super::importance::{ChannelImportance, LengthMeasure};
 use super::params::{ParamKind, ParamSpec, Params};
 use super::slice_layout::SliceLayout;
-use super::{Codec, CodecInfo, Encoded, Resources, SegmentDecoder};
+use super::{Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources, SegmentDecoder};
 use crate::bitstream::bytes::{ByteReader, ByteWriter};
 use crate::bitstream::container::{Segment, StreamHeader};
 use crate::entropy::{decode_coefficients, encode_coefficients};
@@ -71,6 +71,8 @@ impl Codec for WaveletCodec {
             name: "wavelet",
             description: "Thesis ch. 3: D4 wavelet per channel, coefficient budget by limb length × variation, linear quantisation, RLE + adaptive arithmetic coding.",
             knob: "alpha",
+            knob_scale: KnobScale::Log,
+            capabilities: Capabilities { embedded: false, needs_database: false, sequential: false },
             params: vec![
                 ParamSpec {
                     name: "alpha",

@@ -16,6 +16,7 @@ pub const VIRTUAL_VERTEX_CM: f64 = 3.0;
 
 /// Error of one joint over the clip.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(test, derive(ts_rs::TS))]
 pub struct JointError {
     pub joint: String,
     pub pos_err_mean_cm: f64,
@@ -26,6 +27,7 @@ pub struct JointError {
 
 /// Error summary of a decoded clip.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(test, derive(ts_rs::TS))]
 pub struct ErrorReport {
     pub pos_err_mean_cm: f64,
     pub pos_err_rms_cm: f64,

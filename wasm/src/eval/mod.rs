@@ -7,5 +7,5 @@ pub mod report;
 pub mod size;
 
 pub use error_metrics::{compare, ErrorReport, JointError};
-pub use report::{evaluate, EvalReport, Evaluation, Totals};
+pub use report::{evaluate, EvalReport, Evaluation, Timings, Totals};
 pub use size::SizeMetrics;

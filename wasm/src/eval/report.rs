@@ -14,6 +14,7 @@ use serde::Serialize;
 
 /// Flat report of one clip × codec × parameter set.
 #[derive(Debug, Clone, Serialize)]
+#[cfg_attr(test, derive(ts_rs::TS))]
 pub struct EvalReport {
     pub clip: String,
     pub codec: String,
@@ -54,41 +55,65 @@ pub fn evaluate(
     params: &Params,
     resources: &Resources,
 ) -> Result<Evaluation> {
-    let frames = clip.motion.frame_count();
-    let per_frame = |us: f64| if frames > 0 { us / frames as f64 } else { 0.0 };
     let start = now_us();
     let stream = encode_clip(clip, codec, params, resources)?;
     let encoded_at = now_us();
     let decoded = decode_stream(&clip.name, &stream, resources)?;
     let decoded_at = now_us();
-    let sizes =
-        SizeMetrics::of_stream(&stream, frames, clip.motion.channels, clip.motion.frame_rate)?;
-    let errors = compare(clip, &decoded)?;
-    let report = EvalReport {
-        clip: clip.name.clone(),
-        codec: codec.to_string(),
-        params: params.clone(),
-        frames,
-        fps: clip.motion.frame_rate,
-        channels: clip.motion.channels,
-        raw_bytes: sizes.raw_bytes,
-        payload_bytes: sizes.payload_bytes,
-        skeleton_bytes: sizes.skeleton_bytes,
-        cr: sizes.cr,
-        kbps: sizes.kbps,
-        pos_err_mean_cm: errors.pos_err_mean_cm,
-        pos_err_rms_cm: errors.pos_err_rms_cm,
-        pos_err_max_cm: errors.pos_err_max_cm,
-        pos_err_max_joint: errors.pos_err_max_joint,
-        vtx_err_max_cm: errors.vtx_err_max_cm,
-        vtx_err_p99_cm: errors.vtx_err_p99_cm,
-        rot_err_mean_deg: errors.rot_err_mean_deg,
-        rot_err_max_deg: errors.rot_err_max_deg,
-        encode_us_per_frame: per_frame(encoded_at - start),
-        decode_us_per_frame: per_frame(decoded_at - encoded_at),
-        per_joint: errors.per_joint,
-    };
+    let timings = Timings { encode_us: encoded_at - start, decode_us: decoded_at - encoded_at };
+    let report = EvalReport::measure(clip, codec, params, &stream, &decoded, timings)?;
     Ok(Evaluation { report, stream, decoded })
+}
+
+/// Wall-clock time of one encode and one decode of a whole clip, in µs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timings {
+    pub encode_us: f64,
+    pub decode_us: f64,
+}
+
+impl EvalReport {
+    /// The report of `stream` (`codec` with `params` applied to `clip`) and of `decoded`, its
+    /// decode: what [`evaluate`] reports, for a stream a front end encoded and decoded itself
+    /// (the playground measures the picture on screen without encoding it again).
+    pub fn measure(
+        clip: &Clip,
+        codec: &str,
+        params: &Params,
+        stream: &[u8],
+        decoded: &Clip,
+        timings: Timings,
+    ) -> Result<EvalReport> {
+        let frames = clip.motion.frame_count();
+        let per_frame = |us: f64| if frames > 0 { us / frames as f64 } else { 0.0 };
+        let sizes =
+            SizeMetrics::of_stream(stream, frames, clip.motion.channels, clip.motion.frame_rate)?;
+        let errors = compare(clip, decoded)?;
+        Ok(EvalReport {
+            clip: clip.name.clone(),
+            codec: codec.to_string(),
+            params: params.clone(),
+            frames,
+            fps: clip.motion.frame_rate,
+            channels: clip.motion.channels,
+            raw_bytes: sizes.raw_bytes,
+            payload_bytes: sizes.payload_bytes,
+            skeleton_bytes: sizes.skeleton_bytes,
+            cr: sizes.cr,
+            kbps: sizes.kbps,
+            pos_err_mean_cm: errors.pos_err_mean_cm,
+            pos_err_rms_cm: errors.pos_err_rms_cm,
+            pos_err_max_cm: errors.pos_err_max_cm,
+            pos_err_max_joint: errors.pos_err_max_joint,
+            vtx_err_max_cm: errors.vtx_err_max_cm,
+            vtx_err_p99_cm: errors.vtx_err_p99_cm,
+            rot_err_mean_deg: errors.rot_err_mean_deg,
+            rot_err_max_deg: errors.rot_err_max_deg,
+            encode_us_per_frame: per_frame(timings.encode_us),
+            decode_us_per_frame: per_frame(timings.decode_us),
+            per_joint: errors.per_joint,
+        })
+    }
 }
 
 /// Figures over several clips: sizes summed, errors weighted by frames × joints.

@@ -3,6 +3,7 @@
 
 use super::clip::WasmClip;
 use super::js_error;
+use crate::boundary::to_json;
 use crate::model;
 use wasm_bindgen::prelude::*;
 
@@ -38,7 +39,7 @@ impl WasmBlendedClip {
     /// The transition as JSON (`from_frame`, `to_frame`, `distance`, `frames`; the CLI prints
     /// the same): A's frames before `from_frame`, `frames` blended frames, then B from
     /// `to_frame + frames`.
-    pub fn transition(&self) -> String {
-        serde_json::to_string(&self.transition).unwrap_or_else(|_| "{}".into())
+    pub fn transition(&self) -> Result<String, JsError> {
+        to_json("transition", &self.transition).map_err(js_error)
     }
 }

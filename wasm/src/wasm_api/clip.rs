@@ -4,6 +4,7 @@
 //! Every array is `f32` in cm (or quaternions `x, y, z, w`) with its layout in its doc.
 
 use super::js_error;
+use crate::boundary::{to_json, ClipSummary};
 use crate::error::Error;
 use crate::model::{self, Kinematics};
 use crate::parse::{parse_amc, parse_asf, parse_bvh_at, write_bvh};
@@ -70,19 +71,9 @@ impl WasmClip {
         self.clip.motion.channels
     }
 
-    /// JSON summary: name, joints, channels, frames, fps, unit_cm, source.
-    pub fn info(&self) -> String {
-        let s = &self.clip.skeleton;
-        serde_json::json!({
-            "name": self.clip.name,
-            "joints": s.joints.len(),
-            "channels": s.channel_count(),
-            "frames": self.clip.motion.frame_count(),
-            "fps": self.clip.motion.frame_rate,
-            "unit_cm": s.unit_cm,
-            "source": format!("{:?}", s.source),
-        })
-        .to_string()
+    /// The JSON of [`ClipSummary`] (what `mocap-codec info --json` prints).
+    pub fn info(&self) -> Result<String, JsError> {
+        to_json("clip summary", &ClipSummary::of(&self.clip)).map_err(js_error)
     }
 
     #[wasm_bindgen(js_name = jointNames)]
@@ -148,7 +139,7 @@ impl WasmClip {
     #[wasm_bindgen(js_name = errorAgainst)]
     pub fn error_against(&self, decoded: &WasmClip) -> Result<String, JsError> {
         let report = crate::eval::compare(&self.clip, &decoded.clip).map_err(js_error)?;
-        serde_json::to_string(&report).map_err(|e| JsError::new(&e.to_string()))
+        to_json("error report", &report).map_err(js_error)
     }
 
     /// Joints with translation channels (roots, usually): the only ones whose local position

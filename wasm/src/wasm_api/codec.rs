@@ -3,16 +3,16 @@
 
 use super::clip::WasmClip;
 use super::{js_error, shared_resources};
-use crate::codec::{codec_by_name, registry, stream, CodecInfo};
-use crate::error::Error;
-use crate::eval::{evaluate, Evaluation};
+use crate::boundary::to_json;
+use crate::codec::{codec_by_name, registry, stream};
+use crate::eval::{evaluate, EvalReport, Evaluation, Timings};
 use wasm_bindgen::prelude::*;
 
-/// JSON list of the registered codecs with their declared parameters.
+/// JSON list of the registered codecs' [`crate::codec::CodecInfo`]: parameters, knob, knob
+/// scale and capabilities (what `mocap-codec codecs --json` prints).
 #[wasm_bindgen(js_name = codecList)]
-pub fn codec_list() -> String {
-    let infos: Vec<CodecInfo> = registry().iter().map(|c| c.info()).collect();
-    serde_json::to_string(&infos).unwrap_or_else(|_| "[]".into())
+pub fn codec_list() -> Result<String, JsError> {
+    to_json("codec list", &registry().map(|c| c.info())).map_err(js_error)
 }
 
 /// Encodes a clip; `params_json` is an object of parameter overrides (may be `{}`).
@@ -42,8 +42,8 @@ pub struct WasmEvaluation {
 #[wasm_bindgen(js_class = Evaluation)]
 impl WasmEvaluation {
     /// The report as JSON (same fields as `mocap-codec eval --json`).
-    pub fn report(&self) -> String {
-        serde_json::to_string(&self.evaluation.report).unwrap_or_else(|_| "{}".into())
+    pub fn report(&self) -> Result<String, JsError> {
+        to_json("evaluation report", &self.evaluation.report).map_err(js_error)
     }
 
     pub fn decoded(&self) -> WasmClip {
@@ -102,36 +102,29 @@ pub fn truncate_stream_to_params(bytes: &[u8], params_json: &str) -> Result<Vec<
     run().map_err(js_error)
 }
 
-/// The figures of `evaluateCodec` for a stream that is already encoded and decoded (its
-/// [`crate::eval::SizeMetrics`] and [`crate::eval::compare`] against `clip`), so a picture
-/// decoded for the screen is measured without encoding it again: JSON with the size fields
-/// (`raw_bytes`, `payload_bytes`, `skeleton_bytes`, `cr`, `kbps`) and the error fields
-/// (`pos_err_mean_cm`, …, `per_joint`) of the evaluation report.
+/// The [`EvalReport`] of a stream the page encoded (or cut) and decoded itself, as
+/// `evaluateCodec` would report it, so a picture decoded for the screen is measured without
+/// encoding it again: `stream` is `codec` with `params_json` applied to `clip`, `decoded` its
+/// decode, and `encode_ms` / `decode_ms` what those took.
 #[wasm_bindgen(js_name = measureDecoded)]
+#[allow(clippy::too_many_arguments)]
 pub fn measure_decoded(
     clip: &WasmClip,
+    codec: &str,
+    params_json: &str,
     stream: &[u8],
     decoded: &WasmClip,
+    encode_ms: f64,
+    decode_ms: f64,
 ) -> Result<String, JsError> {
-    #[derive(serde::Serialize)]
-    struct Figures {
-        #[serde(flatten)]
-        sizes: crate::eval::SizeMetrics,
-        #[serde(flatten)]
-        errors: crate::eval::ErrorReport,
-    }
     let run = || {
-        let motion = &clip.clip.motion;
-        let sizes = crate::eval::SizeMetrics::of_stream(
-            stream,
-            motion.frame_count(),
-            motion.channels,
-            motion.frame_rate,
-        )?;
-        Ok::<_, Error>(Figures { sizes, errors: crate::eval::compare(&clip.clip, &decoded.clip)? })
+        let params = codec_by_name(codec)?.params_from_json(params_json)?;
+        let timings = Timings { encode_us: encode_ms * 1000.0, decode_us: decode_ms * 1000.0 };
+        let report =
+            EvalReport::measure(&clip.clip, codec, &params, stream, &decoded.clip, timings)?;
+        to_json("evaluation report", &report)
     };
-    let figures = run().map_err(js_error)?;
-    serde_json::to_string(&figures).map_err(|e| JsError::new(&e.to_string()))
+    run().map_err(js_error)
 }
 
 /// Where the bits of a `spiht` stream went, read back from the stream (the bits the decoder
@@ -141,5 +134,5 @@ pub fn measure_decoded(
 #[wasm_bindgen(js_name = spihtBitAllocation)]
 pub fn spiht_bit_allocation(bytes: &[u8]) -> Result<String, JsError> {
     let allocation = crate::codec::spiht::spent::spent_bits(bytes).map_err(js_error)?;
-    serde_json::to_string(&allocation).map_err(|e| JsError::new(&e.to_string()))
+    to_json("bit allocation", &allocation).map_err(js_error)
 }

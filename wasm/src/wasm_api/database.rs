@@ -3,24 +3,19 @@
 
 use super::clip::WasmClip;
 use super::{js_error, RESOURCES};
+use crate::boundary::{to_json, DatabaseSummary};
 use crate::error::Error;
 use crate::model;
 use wasm_bindgen::prelude::*;
 
 /// Parses a primitive database (`mocap-codec db build`) once and keeps it for every later
-/// call; returns `{"id", "bytes", "joints", "primitives", "training"}` as JSON.
+/// call; returns the JSON of its [`DatabaseSummary`].
 #[wasm_bindgen(js_name = loadPrimitiveDatabase)]
 pub fn load_primitive_database(bytes: &[u8]) -> Result<String, JsError> {
     let database = crate::codec::primitives::Database::from_bytes(bytes).map_err(js_error)?;
-    let summary = serde_json::json!({
-        "id": format!("{:08x}", database.id),
-        "bytes": database.file_bytes,
-        "joints": database.joints.len(),
-        "primitives": database.joints.iter().map(|j| j.primitives.len()).sum::<usize>(),
-        "training": database.training,
-    });
+    let summary = to_json("database summary", &DatabaseSummary::of(&database)).map_err(js_error)?;
     RESOURCES.with(|r| r.borrow_mut().primitive_database = Some(std::sync::Arc::new(database)));
-    Ok(summary.to_string())
+    Ok(summary)
 }
 
 /// Trains a primitive database in the page from clips, exactly as `mocap-codec db build`

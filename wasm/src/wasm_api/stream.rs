@@ -3,6 +3,7 @@
 
 use super::clip::WasmClip;
 use super::{js_error, shared_resources};
+use crate::boundary::to_json;
 use crate::codec::stream;
 use crate::error::Error;
 use crate::model::{self, Kinematics};
@@ -20,8 +21,7 @@ pub fn crowd_budgets(distances_json: &str, total_kbps: f64) -> Result<String, Js
         })?;
         let characters: Vec<Character> = distances.into_iter().map(Character::at).collect();
         let budgets = crowd_budgets(&characters, total_kbps)?;
-        serde_json::to_string(&budgets)
-            .map_err(|e| Error::Unsupported { what: format!("budgets cannot be serialised: {e}") })
+        to_json("crowd budgets", &budgets)
     };
     run().map_err(js_error)
 }

@@ -4,6 +4,13 @@
  * one still waiting in its queue with `stale` instead of running it.
  */
 import type { ClipInfo, CodecDescription, CodecParams, EvaluationReport } from './wasm-codec.ts';
+import type { BitAllocation, DatabaseSummary as PrimitiveDatabaseInfo, Transition as BlendTransition } from './boundary-types.ts';
+
+/**
+ * The codec crate's answers to `spihtBitAllocation`, `BlendedClip.transition()` and
+ * `loadPrimitiveDatabase` (generated, boundary-types.ts).
+ */
+export type { BitAllocation, BlendTransition, PrimitiveDatabaseInfo };
 import type { LinkSettings, PacketOutcome } from '../playground/link-simulation.ts';
 
 export type ClipSource =
@@ -126,32 +133,6 @@ export interface CodecAnswers {
   primitiveDatabase: PrimitiveDatabaseInfo | null;
 }
 
-/**
- * `spihtBitAllocation`'s answer: the bits the decoder reads for every channel and joint, summed
- * over the segments (what the stream carries, not a plan). `8 · payload_bytes` = channel bits +
- * `side_bits` (shared headers and sets) + `unused_bits`; the rest of `stream_bytes` is container.
- */
-export interface BitAllocation {
-  frames: number;
-  frame_rate: number;
-  segments: number;
-  stream_bytes: number;
-  payload_bytes: number;
-  side_bits: number;
-  unused_bits: number;
-  channels: { name: string; joint: number; bits: number }[];
-  joints: { name: string; joint: number; part: string; channels: number; bits: number }[];
-}
-
-/** `BlendedClip.transition()`: A's frames before `from_frame`, `frames` blended ones, then B from `to_frame + frames`. */
-export interface BlendTransition {
-  from_frame: number;
-  to_frame: number;
-  /** Eq. 4.3 at (from_frame, to_frame): Σ over joints of the distance, in skeleton units (× bone length when weighted). */
-  distance: number;
-  frames: number;
-}
-
 export interface BlendAnswer {
   motion: SkeletonMotion;
   transition: BlendTransition;
@@ -168,17 +149,6 @@ export interface WindowFigures {
   errMeanCm: number;
   errMaxCm: number;
   encodeMs: number;
-}
-
-/** What `loadPrimitiveDatabase` reports about a database. */
-export interface PrimitiveDatabaseInfo {
-  /** crc32 of the file, hex: the id streams encoded with it carry. */
-  id: string;
-  bytes: number;
-  joints: number;
-  primitives: number;
-  /** Names of the training clips. */
-  training: string[];
 }
 
 export interface CrowdCharacter {

@@ -2,7 +2,7 @@
  * Worker side: the figures of the picture on screen without encoding it again. A `decode`
  * request keeps its stream here (the decoded clip stays in the worker for export); a `measure`
  * with `ofPicture` for the same codec and parameters is answered from them with
- * `measureDecoded` (sizes + errors), so it costs the error computation only and the next knob
+ * `measureDecoded` (the crate's evaluation report of it), so it costs the error computation only and the next knob
  * position's picture does not wait behind a second encode. A `spiht` cut is measured as the
  * cut it is (same size as a direct encode, its own errors).
  */
@@ -36,19 +36,8 @@ export class DecodedFigures {
   ): EvaluationReport | undefined {
     const picture = this.pictures.get(clipKey);
     if (decoded === undefined || picture?.codec !== codec || picture.params !== JSON.stringify(params)) return undefined;
-    const figures = JSON.parse(module.measureDecoded(clip, picture.stream, decoded)) as Omit<EvaluationReport, 'clip' | 'codec' | 'params' | 'frames' | 'fps' | 'channels' | 'encode_us_per_frame' | 'decode_us_per_frame'>;
-    const perFrame = (ms: number): number => (clip.frameCount > 0 ? (ms * 1000) / clip.frameCount : 0);
-    return {
-      ...figures,
-      clip: clip.name,
-      codec,
-      params,
-      frames: clip.frameCount,
-      fps: clip.frameRate,
-      channels: clip.channelCount,
-      encode_us_per_frame: perFrame(picture.encodeMs),
-      decode_us_per_frame: perFrame(picture.decodeMs),
-    };
+    const report = module.measureDecoded(clip, codec, picture.params, picture.stream, decoded, picture.encodeMs, picture.decodeMs);
+    return JSON.parse(report) as EvaluationReport;
   }
 
   release(clipKey: string): void {

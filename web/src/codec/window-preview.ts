@@ -11,7 +11,7 @@
  * gives ms per frame; a codec whose whole-clip encode would take longer than SLOW_ENCODE_MS is
  * previewed. Without a measurement the clip is encoded whole, which provides the measurement.
  */
-import type { CodecModule, CodecParams, WasmClip } from './wasm-codec.ts';
+import type { CodecModule, CodecParams, EvaluationReport, WasmClip } from './wasm-codec.ts';
 import type { WindowFigures } from './codec-protocol.ts';
 
 /**
@@ -72,14 +72,10 @@ export function decodeWindow(
     const stream = module.encodeClip(part, codec, JSON.stringify(params));
     const encodeMs = performance.now() - started;
     const decoded = module.decodeStream(stream);
+    const decodeMs = performance.now() - started - encodeMs;
     try {
       const spliced = base.spliceFrames(decoded, window.firstFrame);
-      const measured = JSON.parse(module.measureDecoded(part, stream, decoded)) as {
-        cr: number;
-        kbps: number;
-        pos_err_mean_cm: number;
-        pos_err_max_cm: number;
-      };
+      const measured = JSON.parse(module.measureDecoded(part, codec, JSON.stringify(params), stream, decoded, encodeMs, decodeMs)) as EvaluationReport;
       const figures: WindowFigures = {
         ...window,
         cr: measured.cr,

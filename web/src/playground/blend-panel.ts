@@ -148,7 +148,7 @@ export class BlendPanel {
           const source = await this.busy.track(`Reading ${then.label}…`, then.load());
           if (superseded()) return;
           const motion = await this.busy.track(`Parsing ${then.label}…`, this.client.call({ kind: 'loadClip', clipKey: thenLoadedKey, source }));
-          thenName = motion.info.name;
+          thenName = motion.info.clip;
         }
         if (superseded()) return;
         answer = await this.busy.track(

@@ -35,7 +35,7 @@ export class CodecControls {
     label.textContent = knob.name;
     help.textContent = knob.description;
     this.knobName = knob.name;
-    const scale = knobScale(knob);
+    const scale = knobScale(knob, codec.knobScale);
     slider.min = '0';
     slider.max = String(SLIDER_STEPS);
     slider.step = '1';

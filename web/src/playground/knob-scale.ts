@@ -1,9 +1,12 @@
 /**
- * Maps a range input's position to a knob value. Knobs spanning two or more decades (alpha:
- * 0.001–1) get a logarithmic scale, so the small values where most of the trade-off happens
- * are not squeezed into the first few pixels.
+ * Maps a range input's position to a knob value, on the scale the codec declares for its knob
+ * (`knobScale` of its descriptor): `log` for knobs spanning decades (alpha: 0.001–1), so the
+ * small values where most of the trade-off happens are not squeezed into the first few pixels.
  */
-import type { CodecParam } from '../codec/wasm-codec.ts';
+import type { CodecDescription, CodecParam } from '../codec/wasm-codec.ts';
+
+/** A numeric parameter: the only kind a knob can be. */
+export type NumberParam = Extract<CodecParam, { kind: 'number' }>;
 
 /** Positions of the range input: 0…SLIDER_STEPS. */
 export const SLIDER_STEPS = 1000;
@@ -14,13 +17,11 @@ export interface KnobScale {
   toPosition(value: number): number;
 }
 
-export function knobScale(param: CodecParam): KnobScale {
-  const min = param.min ?? 0;
-  const max = param.max ?? 1;
-  const logarithmic = min > 0 && max / min >= 100;
+export function knobScale(param: NumberParam, scale: CodecDescription['knobScale']): KnobScale {
+  const { min, max, step } = param;
+  const logarithmic = scale === 'log';
   const snap = (value: number): number => {
-    const step = param.step;
-    const snapped = step !== undefined && step > 0 ? Math.round(value / step) * step : value;
+    const snapped = step > 0 ? Math.round(value / step) * step : value;
     return Number(Math.min(max, Math.max(min, snapped)).toPrecision(12));
   };
   if (logarithmic) {

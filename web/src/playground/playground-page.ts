@@ -24,7 +24,6 @@ import { CrowdPanel } from './crowd-panel.ts';
 import { downloadFile, exportBaseName } from './downloads.ts';
 import { watchDropZone } from './drop-zone.ts';
 import { formatCm, formatKbps, formatRatio } from './figures.ts';
-import { knobScale } from './knob-scale.ts';
 import { LatencyMeter } from './latency-meter.ts';
 import { MeasuredPoints } from './measured-points.ts';
 import { playgroundElements } from './page-elements.ts';
@@ -173,7 +172,7 @@ export function startPlayground(root: Document): void {
       setStatus(loaded ? `Could not open ${clip.label}; still showing ${loaded.name}.` : `Could not open ${clip.label}. No clip open.`);
       throw new Error(`Could not open ${clip.label}: ${error instanceof Error ? error.message : String(error)}`);
     }
-    await showClip({ key, name: motion.info.name, skeleton: clip.skeleton }, motion, clip.fps ?? motion.frameRate);
+    await showClip({ key, name: motion.info.clip, skeleton: clip.skeleton }, motion, clip.fps ?? motion.frameRate);
   }
 
   /** A joined clip (blend-panel.ts) becomes the clip on screen, listed as such until the next pick. */
@@ -368,8 +367,7 @@ export function startPlayground(root: Document): void {
   function showPlots(): void {
     if (codec !== undefined) {
       const sweep = measured.sweep(codec.name);
-      const knob = codec.params.find((p) => p.name === codec?.knob);
-      if (sweep && knob) showCrVsKnob(charts.crKnob, sweep, knobScale(knob).logarithmic);
+      if (sweep) showCrVsKnob(charts.crKnob, sweep, codec.knobScale === 'log');
     }
     showErrorVsCr(charts.errCr, measured.all());
   }
@@ -593,7 +591,7 @@ function asRigged(motion: SkeletonMotion): RiggedMotion {
   return { ...motion, rig: motion.rig };
 }
 
-function describeMotion(motion: SkeletonMotion, fps: number, name = motion.info.name): string {
+function describeMotion(motion: SkeletonMotion, fps: number, name = motion.info.clip): string {
   return `${name}: ${motion.frameCount} frames, ${motion.jointCount} joints, ${fps} fps`;
 }
 

@@ -29,8 +29,8 @@ export const SWEEP_POINTS_PER_CODEC = 8;
 /** Knob values at evenly spaced slider positions, ends included. */
 export function sweepKnobValues(codec: CodecDescription, points = SWEEP_POINTS_PER_CODEC): number[] {
   const knob = codec.params.find((p) => p.name === codec.knob);
-  if (knob === undefined) return [];
-  const scale = knobScale(knob);
+  if (knob?.kind !== 'number') return [];
+  const scale = knobScale(knob, codec.knobScale);
   const values = Array.from({ length: points }, (_, i) => scale.toValue(Math.round((i / (points - 1)) * SLIDER_STEPS)));
   return [...new Set(values)];
 }

@@ -1,10 +1,13 @@
 //! `mocap-codec`: the command-line front end of the codec crate.
 //!
 //! Its JSON and CSV output is a contract other tools (benchmarks, notebooks) rely on: the
-//! field names come from [`mocap_codec::eval::EvalReport`].
+//! field names come from [`mocap_codec::eval::EvalReport`] and the other structs of
+//! [`mocap_codec::boundary`], the same the WASM bindings answer with.
 
 use clap::{Args, Parser, Subcommand};
-use mocap_codec::codec::{codec_by_name, stream, Resources};
+use mocap_codec::boundary::{to_json, ClipSummary};
+use mocap_codec::codec::params::ParamKind;
+use mocap_codec::codec::{codec_by_name, registry, stream, Resources};
 use mocap_codec::eval::{evaluate, EvalReport, Totals};
 use mocap_codec::parse::{load_clip, write_amc, write_asf, write_bvh, LoadOptions};
 use mocap_codec::{Error, Result};
@@ -108,6 +111,12 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// List every registered codec: its parameters, ranges, defaults, knob and capabilities.
+    Codecs {
+        /// The JSON of `codecList()` (the WASM module's codec descriptors) instead of text.
+        #[arg(long)]
+        json: bool,
+    },
     /// Cut an embedded (`spiht`) stream to a lower rate without re-encoding.
     Truncate(truncate::TruncateArgs),
     /// Build or inspect a primitive database (`primitives` codec).
@@ -162,7 +171,7 @@ fn run(cli: Cli) -> Result<()> {
                 let clip = load(input, &input_options)?;
                 let report = evaluate(&clip, &codec.codec, &params, &resources)?.report;
                 if json {
-                    println!("{}", to_json(&report)?);
+                    println!("{}", to_json("evaluation report", &report)?);
                 }
                 reports.push(report);
             }
@@ -175,6 +184,7 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Truncate(args) => truncate::run(&args),
+        Command::Codecs { json } => codecs(json),
         Command::Sweep { run: ClipsAndCodec { inputs, input_options, codec }, param, csv } => {
             let clips =
                 inputs.iter().map(|i| load(i, &input_options)).collect::<Result<Vec<_>>>()?;
@@ -217,25 +227,53 @@ fn load(path: &Path, options: &InputOptions) -> Result<mocap_codec::model::Clip>
 }
 
 fn info(input: &Path, options: &InputOptions, json: bool) -> Result<()> {
-    let clip = load(input, options)?;
-    let skeleton = &clip.skeleton;
-    let summary = serde_json::json!({
-        "clip": clip.name,
-        "source": format!("{:?}", skeleton.source),
-        "joints": skeleton.joints.len(),
-        "end_sites": skeleton.joints.iter().filter(|j| j.is_end_site).count(),
-        "channels": skeleton.channel_count(),
-        "frames": clip.motion.frame_count(),
-        "fps": clip.motion.frame_rate,
-        "duration_s": clip.motion.duration_seconds(),
-        "unit_cm": skeleton.unit_cm,
-        "angle_unit": format!("{:?}", skeleton.angle_unit),
-    });
+    let summary = ClipSummary::of(&load(input, options)?);
     if json {
-        println!("{summary}");
-    } else if let Some(object) = summary.as_object() {
+        println!("{}", to_json("clip summary", &summary)?);
+    } else if let Ok(serde_json::Value::Object(object)) = serde_json::to_value(&summary) {
         for (key, value) in object {
             println!("{key:>10}: {value}");
+        }
+    }
+    Ok(())
+}
+
+/// `codecs`: every registered codec with its parameters (range, step, default) and its knob.
+fn codecs(json: bool) -> Result<()> {
+    let infos = registry().map(|c| c.info());
+    if json {
+        println!("{}", to_json("codec list", &infos)?);
+        return Ok(());
+    }
+    for info in &infos {
+        let c = info.capabilities;
+        let flags = [
+            (c.embedded, "embedded"),
+            (c.needs_database, "needs a database"),
+            (c.sequential, "sequential"),
+        ];
+        let flags: Vec<&str> = flags.iter().filter(|(on, _)| *on).map(|(_, name)| *name).collect();
+        println!(
+            "{} ({})",
+            info.name,
+            if flags.is_empty() { "-".into() } else { flags.join(", ") }
+        );
+        for p in &info.params {
+            let range = match &p.kind {
+                ParamKind::Number { default, min, max, step, integer } => {
+                    let whole = if *integer { ", whole" } else { "" };
+                    format!("default {default}, [{min}, {max}] step {step}{whole}")
+                }
+                ParamKind::Choice { default, choices } => {
+                    format!("default {default}, one of {}", choices.join(" | "))
+                }
+            };
+            let knob = if p.name == info.knob {
+                format!(" (knob, {:?} scale)", info.knob_scale).to_lowercase()
+            } else {
+                String::new()
+            };
+            println!("  {:<12} {range}{knob}", p.name);
         }
     }
     Ok(())
@@ -266,11 +304,6 @@ fn key_values(items: &[String]) -> Result<Vec<(String, String)>> {
             _ => Err(Error::parameter(item, "expected KEY=VALUE")),
         })
         .collect()
-}
-
-fn to_json(report: &EvalReport) -> Result<String> {
-    serde_json::to_string(report)
-        .map_err(|e| Error::Unsupported { what: format!("report cannot be serialised: {e}") })
 }
 
 fn print_eval_table(reports: &[EvalReport]) {

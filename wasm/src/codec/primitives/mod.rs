@@ -48,7 +48,7 @@ pub mod stream_models;
 pub use database::{BuildSettings, Database};
 
 use super::params::{ParamKind, ParamSpec, Params};
-use super::{Codec, CodecInfo, Encoded, Resources, SegmentDecoder};
+use super::{Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources, SegmentDecoder};
 use crate::bitstream::bytes::{ByteReader, ByteWriter};
 use crate::bitstream::container::{Segment, StreamHeader};
 use crate::entropy::binary::{BinaryDecoder, BinaryEncoder};
@@ -114,6 +114,8 @@ impl Codec for PrimitivesCodec {
             name: "primitives",
             description: "Thesis ch. 5: per-joint motion-primitive database (k-means++ in quaternion space) + wavelet-coded differences within one perceptual threshold Et. Needs a primitive database.",
             knob: "et",
+            knob_scale: KnobScale::Log,
+            capabilities: Capabilities { embedded: false, needs_database: true, sequential: true },
             params: vec![
                 ParamSpec {
                     name: "et",

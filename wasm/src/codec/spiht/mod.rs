@@ -28,7 +28,7 @@ pub mod truncate;
 
 use super::params::{ParamKind, ParamSpec, Params};
 use super::skeleton_block::write_skeleton;
-use super::{Codec, CodecInfo, Encoded, Resources, SegmentDecoder};
+use super::{Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources, SegmentDecoder};
 use crate::bitstream::container::{Segment, StreamHeader};
 use crate::error::{Error, Result};
 use crate::model::{Clip, Skeleton};
@@ -66,6 +66,8 @@ impl Codec for SpihtCodec {
             name: NAME,
             description: "Thesis ch. 6: CDF 9/7 wavelet per channel, 1-D SPIHT, bits shared by perceptual channel scores; exact rate, embedded (truncatable) segments.",
             knob: "cr",
+            knob_scale: KnobScale::Log,
+            capabilities: Capabilities { embedded: true, needs_database: false, sequential: false },
             params: vec![
                 ParamSpec { name: "cr", kind: number(40.0, 1.0, 2000.0, 1.0, false), description: "Target compression ratio (raw f32 size / stream without skeleton); ignored when kbps > 0." },
                 ParamSpec { name: "kbps", kind: number(0.0, 0.0, 100000.0, 0.5, false), description: "Target bitrate in kbit/s of motion (0 = use cr)." },

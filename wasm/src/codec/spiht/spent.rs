@@ -23,6 +23,7 @@ use serde::Serialize;
 
 /// Bits of one channel over the whole stream.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(test, derive(ts_rs::TS))]
 pub struct ChannelBits {
     /// `joint rx`, `root tx`, … (axis letters in lower case).
     pub name: String,
@@ -32,6 +33,7 @@ pub struct ChannelBits {
 
 /// Bits of one joint's channels over the whole stream.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(test, derive(ts_rs::TS))]
 pub struct JointBits {
     pub name: String,
     /// Index in the skeleton (what [`ChannelBits::joint`] refers to).
@@ -44,6 +46,7 @@ pub struct JointBits {
 
 /// The spent bits of a stream.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(test, derive(ts_rs::TS))]
 pub struct BitAllocation {
     pub frames: u32,
     pub frame_rate: f64,
