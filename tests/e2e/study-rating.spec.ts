@@ -26,12 +26,14 @@ test.describe('rating procedure (crowd layout) and completion redirect', () => {
 
     await page.goto('/?study=crowd-fast&participant=c1&automation=1&fast=1&PROLIFIC_PID=pp-7');
     const questions: string[] = [];
-    for (let index = 0; ; index++) {
+    // Two cases in each of two runs. After the fourth answer the page redirects at once, so the
+    // loop must not wait for a fifth trial on a page that is gone.
+    for (let index = 0; index < 4; index++) {
       const step = await answerTrial(page, index, async () => {
         questions[index] = (await page.locator('[data-testid="study"] h1').textContent()) ?? '';
         await page.getByTestId(index % 2 === 0 ? 'rate-4' : 'rate-2').click({ timeout: 10_000 });
       });
-      if (step.done) break;
+      expect(step.done, `trial ${index}`).toBe(false);
     }
     // The dev server has no results receiver (site.json receiver "none"): the page redirects at once.
     await page.waitForURL('https://completion.example/done?pid=pp-7');
