@@ -48,11 +48,6 @@ export interface MotionRig {
   translatingJoints: Uint32Array;
 }
 
-/** Optional bindings other codec work adds to the module; the page adapts to what exists. */
-export interface CodecCapabilities {
-  exports: string[];
-}
-
 export type CodecRequestBody =
   | { kind: 'listCodecs' }
   | { kind: 'loadClip'; clipKey: string; source: ClipSource; rig?: boolean }
@@ -91,7 +86,6 @@ export type CodecRequestBody =
   | { kind: 'measure'; clipKey: string; codec: string; params: CodecParams; ofPicture?: boolean }
   /** BVH text of the clip's most recent `evaluate` or `decode` result (the decoded motion). */
   | { kind: 'exportDecodedBvh'; clipKey: string }
-  | { kind: 'capabilities' }
   /**
    * Crowd (thesis § 6.5): one `spiht` encode of the clip at `totalKbps`, shared among
    * characters at `distances` by `crowdBudgets`, each cut to its share by `truncateStream`.
@@ -125,7 +119,6 @@ export interface CodecAnswers {
   bitAllocation: BitAllocation;
   measure: EvaluationReport;
   exportDecodedBvh: string;
-  capabilities: CodecCapabilities;
   crowd: CrowdAnswer;
   stream: StreamAnswer;
   loadPrimitiveDatabase: PrimitiveDatabaseInfo;

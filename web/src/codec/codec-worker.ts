@@ -44,8 +44,6 @@ const windowPreviews = new WindowPreviews();
 const embeddedCuts = new EmbeddedCuts();
 /** The stream behind each clip's newest `decode`, so its `measure` need not encode again. */
 const decodedFigures = new DecodedFigures();
-/** Bindings the page may use when present (added by other codec work). */
-const OPTIONAL_EXPORTS = ['truncateStream', 'crowdBudgets', 'StreamDecoder', 'loadPrimitiveDatabase', 'blendClips', 'PrimitiveDatabaseBuilder', 'truncateSegment'];
 const queue: CodecRequest[] = [];
 /** Newest request id seen per lane; queued requests older than it are stale. */
 const newestInLane = new Map<string, number>();
@@ -180,8 +178,6 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
       if (decoded === undefined) throw new Error('nothing decoded yet for this clip: move the knob first');
       return { value: decoded.clip.toBvh() };
     }
-    case 'capabilities':
-      return { value: { exports: OPTIONAL_EXPORTS.filter((name) => name in codec) } };
     case 'evaluate': {
       const clip = loadedClip(request.clipKey);
       decodedFigures.release(request.clipKey); // the decoded clip kept for export changes

@@ -25,7 +25,7 @@ export class EmbeddedCuts {
 
   /** A cut of the clip's top-rate encode to `params`' rate, or undefined when none applies. */
   cut(codec: CodecModule, clipKey: string, clip: WasmClip, name: string, params: CodecParams): Uint8Array | undefined {
-    if (name !== EMBEDDED_CODEC || !('truncateStreamToParams' in codec)) return undefined;
+    if (name !== EMBEDDED_CODEC) return undefined;
     const { cr, kbps, ...rest } = params;
     if (Number(kbps ?? 0) > 0 || !(Number(cr) >= TOP_CR)) return undefined;
     const settings = JSON.stringify(rest);

@@ -50,7 +50,6 @@ export function markTransition(mark: HTMLElement, transition: BlendTransition | 
 export class BlendPanel {
   private current: CurrentClip | undefined;
   private candidates: LibraryClip[] = [];
-  private available = false;
   private joins = 0;
   private joining = false;
   /** The key of the joined clip whose summary the panel shows. */
@@ -80,12 +79,11 @@ export class BlendPanel {
     if (frames !== undefined) this.ui.frames.value = String(frames);
   }
 
-  /** The clip a join starts from; `available` says whether the codec module exports `blendClips`. */
-  setClip(current: CurrentClip | undefined, available: boolean): void {
+  /** The clip a join starts from. */
+  setClip(current: CurrentClip | undefined): void {
     // Another clip's join summary or refusal no longer applies.
     if (current?.key !== this.current?.key && current?.key !== this.shownJoin) this.ui.summary.textContent = this.help;
     this.current = current;
-    this.available = available;
     this.fillThen();
   }
 
@@ -104,8 +102,7 @@ export class BlendPanel {
       if ([...then.options].some((o) => o.value === previous)) then.value = previous;
     }
     then.disabled = current === undefined;
-    this.ui.join.disabled = current === undefined || !this.available || this.joining;
-    if (!this.available && current !== undefined) this.ui.summary.textContent = 'This build of the codec module does not export blendClips.';
+    this.ui.join.disabled = current === undefined || this.joining;
   }
 
   private addGroup(clips: LibraryClip[], label: string): void {
@@ -172,7 +169,7 @@ export class BlendPanel {
       if (!superseded()) this.fail(error);
     } finally {
       this.joining = false;
-      this.ui.join.disabled = this.current === undefined || !this.available;
+      this.ui.join.disabled = this.current === undefined;
     }
     if (joined === undefined) return;
     // The join is done; what follows (coding the joined clip) reports its own errors.

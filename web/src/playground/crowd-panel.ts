@@ -35,10 +35,10 @@ export class CrowdPanel {
     });
   }
 
-  /** The clip the crowd would show; `available` says whether the codec has the bindings. */
-  setClip(clip: CrowdClip | undefined, available: boolean): void {
+  /** The clip the crowd would show. */
+  setClip(clip: CrowdClip | undefined): void {
     this.clip = clip;
-    this.ui.start.disabled = clip === undefined || !available;
+    this.ui.start.disabled = clip === undefined;
     this.stop();
   }
 

@@ -31,7 +31,7 @@ import { PrimitiveDbPanel } from './primitive-db-panel.ts';
 import { ChartSlot, showCrVsKnob, showErrorVsCr, showJointErrors } from './rd-plots.ts';
 import { runSweep } from './rd-sweep.ts';
 import { readShareState, shareUrl } from './share-url.ts';
-import { STREAMING_BINDINGS, StreamingPanel } from './streaming-panel.ts';
+import { StreamingPanel } from './streaming-panel.ts';
 import { exposeTestHook } from './test-hook.ts';
 import { TimelineControls } from './timeline-controls.ts';
 
@@ -41,8 +41,6 @@ const DEFAULT_CODEC = 'wavelet';
  * of a slow codec) is encoded directly once the knob rests this long.
  */
 const REST_BEFORE_DIRECT_ENCODE_MS = 200;
-/** Bindings the crowd view needs (the SPIHT codec work adds them). */
-const CROWD_BINDINGS = ['crowdBudgets', 'truncateStream'];
 
 interface LastResult {
   stream: Uint8Array;
@@ -75,8 +73,6 @@ export function startPlayground(root: Document): void {
   };
   const clipsByKey = new Map<string, LibraryClip>();
   let codecs: CodecDescription[] = [];
-  /** Optional bindings present in the codec module (see codec-worker.ts). */
-  let optionalExports: string[] = [];
   let codec: CodecDescription | undefined;
   let controls: CodecControls | undefined;
   /** The clip on screen; `joined` when it is a join of clips (blend-panel.ts), not a pick. */
@@ -213,11 +209,11 @@ export function startPlayground(root: Document): void {
     exactLatency.reset();
     const rigged = asRigged(motion);
     view.setMotions(rigged, rigged, fps);
-    crowd.setClip({ key, motion: rigged, fps }, crowdAvailable());
-    streaming.setClip({ key, motion: rigged, fps }, STREAMING_BINDINGS.every((name) => optionalExports.includes(name)));
+    crowd.setClip({ key, motion: rigged, fps });
+    streaming.setClip({ key, motion: rigged, fps });
     timeline.reset();
     markTransition(ui.blend.mark, next.joined?.transition, motion.frameCount);
-    blend.setClip({ key, name: next.name, skeleton: next.skeleton, fps }, optionalExports.includes('blendClips'));
+    blend.setClip({ key, name: next.name, skeleton: next.skeleton, fps });
     setStatus(describeLoaded(motion, fps));
     ui.sweep.start.disabled = codecs.length === 0;
     if (controls !== undefined) await evaluate(controls.current());
@@ -236,7 +232,7 @@ export function startPlayground(root: Document): void {
     if (loaded === undefined || codec === undefined || controls === undefined) return;
     const { key } = loaded;
     const current = codec;
-    if (current.name === 'primitives' && !primitiveDb.loaded) {
+    if (current.capabilities.needsDatabase && !primitiveDb.loaded) {
       setStatus('Build or load a primitive database (next to the codec) to encode with primitives.');
       return;
     }
@@ -396,13 +392,7 @@ export function startPlayground(root: Document): void {
 
   /** A codec that needs resources (the primitive database) offers them instead of failing. */
   function describeCodecNeeds(next: CodecDescription): void {
-    const needsDatabase = next.name === 'primitives';
-    const canLoad = ['loadPrimitiveDatabase', 'PrimitiveDatabaseBuilder'].every((name) => optionalExports.includes(name));
-    primitiveDb.show(needsDatabase && canLoad);
-    ui.codecNotice.hidden = !needsDatabase || canLoad;
-    ui.codecNotice.textContent =
-      'The primitives codec encodes motion against a database of motion primitives, but this build of the codec ' +
-      'module cannot load or build one (no loadPrimitiveDatabase / PrimitiveDatabaseBuilder binding).';
+    primitiveDb.show(next.capabilities.needsDatabase);
   }
 
   function setMode(mode: ViewMode): void {
@@ -416,10 +406,6 @@ export function startPlayground(root: Document): void {
     view.setHeat(ui.view.heat.checked ? maxCm : undefined);
     ui.view.legend.hidden = !ui.view.heat.checked;
     ui.view.legendTop.textContent = `${maxCm} cm`;
-  }
-
-  function crowdAvailable(): boolean {
-    return CROWD_BINDINGS.every((name) => optionalExports.includes(name));
   }
 
   function currentShareState() {
@@ -541,15 +527,11 @@ export function startPlayground(root: Document): void {
   }
 
   async function setUpCodecs(): Promise<void> {
-    const [list, capabilities] = await Promise.all([client.call({ kind: 'listCodecs' }), client.call({ kind: 'capabilities' })]);
-    codecs = list;
+    codecs = await client.call({ kind: 'listCodecs' });
     if (codecs.length === 0) throw new Error('the codec module registers no codecs');
     ui.codecSelect.replaceChildren(...codecs.map((c) => new Option(c.name, c.name)));
     ui.codecSelect.disabled = false;
-    optionalExports = capabilities.exports;
     blend.setDefaultFrames(codecs);
-    if (loaded !== undefined) blend.setClip({ key: loaded.key, name: loaded.name, skeleton: loaded.skeleton, fps: view.fps }, optionalExports.includes('blendClips'));
-    ui.streamingAvailability.textContent = describeCrowdSupport(capabilities.exports);
   }
 
   /** Restores a shared link once both the clip list and the codecs are known. */
@@ -593,10 +575,4 @@ function asRigged(motion: SkeletonMotion): RiggedMotion {
 
 function describeMotion(motion: SkeletonMotion, fps: number, name = motion.info.clip): string {
   return `${name}: ${motion.frameCount} frames, ${motion.jointCount} joints, ${fps} fps`;
-}
-
-function describeCrowdSupport(exports: readonly string[]): string {
-  const missing = CROWD_BINDINGS.filter((name) => !exports.includes(name));
-  if (missing.length === 0) return 'Drag to orbit, scroll to move closer or farther: the budget follows the distances.';
-  return `The crowd view needs the codec bindings ${missing.join(', ')}, which this build of the codec module does not export.`;
 }

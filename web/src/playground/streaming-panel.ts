@@ -14,8 +14,6 @@ import type { PlaygroundElements } from './page-elements.ts';
 import { ChartSlot } from './rd-plots.ts';
 import { showStreamTimeline } from './stream-timeline-plot.ts';
 
-/** Bindings the streaming view needs. */
-export const STREAMING_BINDINGS = ['StreamDecoder', 'truncateSegment'];
 /** Heat scale of the received motion: concealment errors run to tens of cm. */
 const HEAT_MAX_CM = 10;
 /** A cut packet smaller than this is not sent: too few bytes for the segment's header. */
@@ -31,8 +29,6 @@ export class StreamingPanel {
   private view: ComparisonView | undefined;
   private clip: StreamClip | undefined;
   private readonly chart: ChartSlot;
-  /** The page's explanation of the model, shown while the bindings are there. */
-  private readonly help: string;
 
   constructor(
     private readonly ui: PlaygroundElements['streaming'],
@@ -41,7 +37,6 @@ export class StreamingPanel {
     private readonly showError: (error: unknown) => void,
   ) {
     this.chart = new ChartSlot(ui.plot);
-    this.help = ui.availability.textContent ?? '';
     ui.start.addEventListener('click', () => this.start());
     const settings = [ui.sourceKbps, ui.window, ui.mode, ui.linkKbps, ui.loss, ui.latency, ui.jitter, ui.startup, ui.seed];
     for (const input of settings) input.addEventListener('change', () => this.request());
@@ -54,13 +49,10 @@ export class StreamingPanel {
     window.addEventListener('resize', () => this.chart.resize());
   }
 
-  /** The clip to stream; `available` says whether the codec module has the bindings. */
-  setClip(clip: StreamClip | undefined, available: boolean): void {
+  /** The clip to stream. */
+  setClip(clip: StreamClip | undefined): void {
     this.clip = clip;
-    this.ui.start.disabled = clip === undefined || !available;
-    this.ui.availability.textContent = available
-      ? this.help
-      : `The streaming view needs the codec bindings ${STREAMING_BINDINGS.join(', ')}, which this build of the codec module does not export.`;
+    this.ui.start.disabled = clip === undefined;
     this.stop();
   }
 
