@@ -10,7 +10,9 @@ import {
   type EvaluationReport,
   type WasmClip,
 } from './wasm-codec.ts';
+import type { ErrorReport } from './boundary-types.ts';
 import type {
+  BitAllocation,
   BlendAnswer,
   BlendTransition,
   ClipSource,
@@ -172,7 +174,7 @@ function handle(codec: CodecModule, request: CodecRequest): { value: unknown; tr
       return { value: { decoded, stream, cut: cutStream !== undefined }, transfer: [...motionBuffers(decoded), stream.buffer] };
     }
     case 'bitAllocation':
-      return { value: JSON.parse(codec.spihtBitAllocation(request.stream)) };
+      return { value: JSON.parse(codec.spihtBitAllocation(request.stream)) as BitAllocation };
     case 'exportDecodedBvh': {
       const decoded = decodedClips.get(request.clipKey);
       if (decoded === undefined) throw new Error('nothing decoded yet for this clip: move the knob first');
@@ -216,7 +218,7 @@ function crowd(codec: CodecModule, clipKey: string, distances: number[], totalKb
     try {
       const decoded = toMotion(decodedClip, true);
       const decodeMs = performance.now() - started;
-      const errors = JSON.parse(clip.errorAgainst(decodedClip)) as { pos_err_mean_cm: number };
+      const errors = JSON.parse(clip.errorAgainst(decodedClip)) as ErrorReport;
       return { kbps, streamBytes: stream.length, errMeanCm: errors.pos_err_mean_cm, decodeMs, decoded };
     } finally {
       decodedClip.free();

@@ -7,6 +7,7 @@
  */
 import { isUsable, simulateLink, usableKbps, type LinkSettings } from '../playground/link-simulation.ts';
 import { playoutSamples, segmentErrorsCm } from '../playground/stream-playout.ts';
+import type { ErrorReport } from './boundary-types.ts';
 import type { StreamSegment } from './codec-protocol.ts';
 import type { CodecModule, WasmClip } from './wasm-codec.ts';
 
@@ -38,7 +39,7 @@ export function receiveOverLink(codec: CodecModule, original: WasmClip, stream: 
     });
     const played = decoder.toClip(playoutSamples(packets, decoded, decoder.channelCount, decoder.frameCount));
     try {
-      const errors = JSON.parse(original.errorAgainst(played)) as { pos_err_mean_cm: number; pos_err_max_cm: number };
+      const errors = JSON.parse(original.errorAgainst(played)) as ErrorReport;
       const segmentErrors = segmentErrorsCm(original.positionsCm(), played.positionsCm(), original.jointCount, packets);
       const durationS = decoder.frameCount / decoder.frameRate;
       const payloadBytes = packets.reduce((sum, p) => sum + p.bytes, 0);
