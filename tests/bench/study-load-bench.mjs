@@ -83,7 +83,8 @@ async function coldStart(browser, base, participant) {
     }, null, { timeout: 300_000, polling: 10 });
     const phase = await state.jsonValue();
     if (phase === 'trial') break;
-    await page.locator(phase === 'consent' ? '[data-testid="consent-accept"]' : '[data-testid="start"], [data-testid="next"]').first().click();
+    // A click can miss a page that reloads under it (Vite re-optimising its dependencies on a first visit): look again.
+    await page.locator(phase === 'consent' ? '[data-testid="consent-accept"]' : '[data-testid="start"], [data-testid="next"]').first().click({ timeout: 5_000 }).catch(() => undefined);
   }
   const ms = Date.now() - started;
   await context.close();
