@@ -41,6 +41,7 @@ pub mod resample;
 pub mod residual;
 pub mod root;
 pub mod segmentation;
+mod settings;
 pub mod slerp;
 pub mod smoothing;
 pub mod stream_models;
@@ -49,7 +50,6 @@ pub use database::{BuildSettings, Database};
 
 use super::params::{ParamKind, ParamSpec, Params};
 use super::{Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources, SegmentDecoder};
-use crate::bitstream::bytes::{ByteReader, ByteWriter};
 use crate::bitstream::container::{Segment, StreamHeader};
 use crate::entropy::binary::{BinaryDecoder, BinaryEncoder};
 use crate::entropy::check_complete;
@@ -60,46 +60,16 @@ use kmeans::{nearest, Primitive};
 use quaternion_motion::{quaternion_signals, RotatingJoint};
 use resample::{resample, NORMALISED_FRAMES};
 use residual::{Decoding, Residual, Target};
-use segmentation::Segmentation;
+use settings::Settings;
 use std::sync::Arc;
 use stream_models::StreamModels;
 
-/// Version of this codec's parameter blob and segment layout. Older ones are no longer
-/// decoded: 1 coded segments independently, without the previous-segment bases; 2 run-length
-/// coded the residual coefficients.
-const LAYOUT_VERSION: u8 = 3;
 /// Segments are never cut closer than this to their start (thesis: 15 frames).
 pub const MIN_SEGMENT_FRAMES: usize = 15;
 /// Largest `max_segment` accepted (and the decoder's guard on segment length).
 const MAX_SEGMENT_FRAMES: usize = 256;
 
 pub struct PrimitivesCodec;
-
-/// Encoder and decoder settings, resolved from [`Params`] or the stream's parameter blob.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Settings {
-    et: f64,
-    max_segment: usize,
-    upper_ratio: f64,
-    limb_scaling: f64,
-    smooth: bool,
-}
-
-impl Settings {
-    fn from_params(params: &Params) -> Result<Settings> {
-        Ok(Settings {
-            et: params.number("et")?,
-            max_segment: params.number("max_segment")? as usize,
-            upper_ratio: params.number("upper_ratio")?,
-            limb_scaling: params.number("limb_scaling")?,
-            smooth: params.number("smooth")? != 0.0,
-        })
-    }
-
-    fn segmentation(&self) -> Segmentation {
-        Segmentation { min_frames: MIN_SEGMENT_FRAMES, max_frames: self.max_segment }
-    }
-}
 
 impl Codec for PrimitivesCodec {
     fn info(&self) -> CodecInfo {
@@ -194,15 +164,7 @@ impl Codec for PrimitivesCodec {
                 payload: encoder.finish(),
             });
         }
-        let mut blob = ByteWriter::new();
-        blob.u8(LAYOUT_VERSION);
-        blob.f64(settings.et);
-        blob.f64(settings.upper_ratio);
-        blob.f64(settings.limb_scaling);
-        blob.varint(settings.max_segment as u64);
-        blob.u8(settings.smooth as u8);
-        blob.u32(database.id);
-        Ok(Encoded { params: blob.into_bytes(), segments })
+        Ok(Encoded { params: settings.to_blob(database.id), segments })
     }
 
     fn decoder(
@@ -211,32 +173,7 @@ impl Codec for PrimitivesCodec {
         header: &StreamHeader,
         resources: &Resources,
     ) -> Result<Box<dyn SegmentDecoder>> {
-        let mut reader = ByteReader::new(&header.params);
-        let version = reader.u8("primitives layout version")?;
-        if version < LAYOUT_VERSION {
-            return Err(Error::Unsupported {
-                what: format!(
-                    "primitives stream layout {version} (older than this decoder's {LAYOUT_VERSION}); encode the clip again"
-                ),
-            });
-        }
-        if version > LAYOUT_VERSION {
-            return Err(Error::FutureVersion {
-                found: version as u32,
-                supported: LAYOUT_VERSION as u32,
-            });
-        }
-        let et = reader.f64("primitives et")?;
-        let upper_ratio = reader.f64("primitives upper_ratio")?;
-        let limb_scaling = reader.f64("primitives limb_scaling")?;
-        let max_segment =
-            reader.varint_at_most("primitives max_segment", MAX_SEGMENT_FRAMES as u64)? as usize;
-        let smooth = reader.u8("primitives smooth")? != 0;
-        let database_id = reader.u32("primitives database id")?;
-        let valid = |v: f64| v.is_finite() && v > 0.0 && v <= 100.0;
-        if !valid(et) || !valid(upper_ratio) || !valid(limb_scaling) || max_segment == 0 {
-            return Err(Error::Corrupt { what: "primitives parameters out of range".into() });
-        }
+        let (settings, database_id) = Settings::from_blob(&header.params)?;
         let database = require_database(resources)?;
         if database.id != database_id {
             return Err(Error::parameter(
@@ -247,7 +184,6 @@ impl Codec for PrimitivesCodec {
                 ),
             ));
         }
-        let settings = Settings { et, max_segment, upper_ratio, limb_scaling, smooth };
         let layout = Layout::new(skeleton, &settings, database)?;
         let models = layout.models();
         Ok(Box::new(PrimitivesDecoder {
