@@ -18,7 +18,8 @@ export function loadProtocolFile(relativePath: string): Protocol {
 export function watchForErrors(page: Page): string[] {
   const errors: string[] = [];
   page.on('console', (message) => {
-    if (message.type() === 'error') errors.push(message.text());
+    // The URL too: a failed resource load says only its status.
+    if (message.type() === 'error') errors.push(`${message.text()} (${message.location().url})`);
   });
   page.on('pageerror', (error) => errors.push(error.message));
   return errors;
@@ -38,7 +39,8 @@ export async function waitForTrial(page: Page, index: number): Promise<TrialStep
   const handle = await page.waitForFunction(
     (i) => {
       const api = (window as Automated).__studyAutomation;
-      if (api === undefined) return null;
+      // The study redirected at its end (to a platform's end page): a page without the app's module script.
+      if (api === undefined) return document.readyState === 'complete' && document.querySelector('script[type="module"]') === null ? { done: true as const, phase: 'left' } : null;
       const { phase, trialsDone } = api.state();
       if (trialsDone > i) return { done: false as const, stored: true as const };
       if (phase !== 'training' && phase !== 'trials') return { done: true as const, phase };
@@ -52,12 +54,18 @@ export async function waitForTrial(page: Page, index: number): Promise<TrialStep
 }
 
 /**
- * Clicks through pages (consent, instructions, breaks, debrief) until a trial or the end.
+ * Clicks through pages (consent, instructions, breaks, debrief) until a trial or the end (`left` when the
+ * study has redirected to another site).
  * Re-reads the phase after every click, so a page reload in between is harmless.
  */
 export async function passPages(page: Page): Promise<string> {
   for (;;) {
-    await page.waitForFunction(() => (window as Automated).__studyAutomation !== undefined && document.querySelector('[data-testid="study"] button') !== null);
+    const where = await page.waitForFunction(() => {
+      if ((window as Automated).__studyAutomation !== undefined && document.querySelector('[data-testid="study"] button') !== null) return 'study';
+      // Redirected away at the end (see waitForTrial).
+      return document.readyState === 'complete' && document.querySelector('script[type="module"]') === null ? 'left' : null;
+    });
+    if ((await where.jsonValue()) === 'left') return 'left';
     const p = await phase(page);
     const control = { consent: 'consent-accept', instructions: null, break: 'next', debrief: 'next' }[p as 'consent'];
     if (control === undefined) return p;

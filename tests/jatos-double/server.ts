@@ -241,6 +241,9 @@ export async function startJatosDouble(jzip: string): Promise<JatosDouble> {
     return reply.type('text/html').send(`<!doctype html><title>End</title><p data-testid="jatos-end">The study is finished.</p><p>Confirmation code: <span data-testid="confirmation-code">${code}</span></p>`);
   });
 
+  // JATOS serves its own icon at /favicon.ico; a page without an icon link (the end page) asks for it.
+  app.get('/favicon.ico', async (_request, reply) => reply.code(204).send());
+
   app.get<{ Params: { sr: string; comp: string; '*': string } }>('/publix/:sr/:comp/*', async (request, reply) => {
     const file = request.params['*'];
     if (file === 'jatos.js') return reply.type('application/javascript').send(await readFile(DOUBLE_JS, 'utf8'));
