@@ -33,7 +33,10 @@ test.describe('rating procedure (crowd layout) and completion redirect', () => {
         questions[index] = (await page.locator('[data-testid="study"] h1').textContent()) ?? '';
         await page.getByTestId(index % 2 === 0 ? 'rate-4' : 'rate-2').click({ timeout: 10_000 });
       });
-      expect(step.done, `trial ${index}`).toBe(false);
+      // The fourth answer ends the study, and the redirect can beat the check that it was stored:
+      // then the helper finds the page gone ('left'); the records read below show it was stored.
+      const outcome = step.done ? step.phase : 'answered';
+      expect(outcome, `trial ${index}`).toBe(index === 3 && outcome === 'left' ? 'left' : 'answered');
     }
     // The dev server has no results receiver (site.json receiver "none"): the page redirects at once.
     await page.waitForURL('https://completion.example/done?pid=pp-7');
