@@ -27,6 +27,15 @@ describe('export', () => {
     expect(parseResults(csv)[1].correct).toBe(true);
     expect(parseResults(toJson([row]))).toEqual([row]);
   });
+
+  it('fields with commas, quotes and line breaks survive the round trip', () => {
+    const awkward = { ...row, condition: 'a,"b"\r\nc', recruitment: '{"note":"x, y"}' };
+    expect(parseResults(toCsv([awkward]))).toEqual([awkward]);
+  });
+
+  it('a malformed CSV is an error naming its row, not silently shifted columns', () => {
+    expect(() => parseCsv('a,b\r\n1,"2\r\n')).toThrow(/CSV row 2/);
+  });
 });
 
 describe('frame timing', () => {

@@ -1,58 +1,27 @@
 /**
- * Export of trial records: one flat row per trial as CSV (RFC 4180 quoting) or JSON. The
+ * Export of trial records: one flat row per trial as CSV (RFC 4180, written and read by papaparse) or JSON. The
  * analysis page reads both back with `parseResults`.
  */
+import Papa from 'papaparse';
 import { NUMERIC_COLUMNS, RESULT_COLUMNS } from './record-schema.ts';
 import type { TrialRecord } from './study-records.ts';
 import type { UploadBatch } from './upload-wire.ts';
 
-function csvField(value: unknown): string {
-  if (value === null || value === undefined) return '';
-  const text = String(value);
-  return /[",\r\n]/.test(text) ? `"${text.replace(/"/g, '""')}"` : text;
-}
-
 export function toCsv(records: readonly TrialRecord[]): string {
-  const lines = [RESULT_COLUMNS.join(',')];
-  for (const r of records) lines.push(RESULT_COLUMNS.map((c) => csvField(r[c])).join(','));
-  return `${lines.join('\r\n')}\r\n`;
+  const data = records.map((r) => RESULT_COLUMNS.map((c) => r[c]));
+  return `${Papa.unparse({ fields: [...RESULT_COLUMNS], data }, { newline: '\r\n' })}\r\n`;
 }
 
 export function toJson(records: readonly TrialRecord[]): string {
   return JSON.stringify(records, null, 1);
 }
 
-/** RFC 4180 CSV into rows of strings. */
+/** RFC 4180 CSV into rows of strings; a malformed file (say, an unclosed quote) is an error naming its row. */
 export function parseCsv(text: string): string[][] {
-  const rows: string[][] = [];
-  let row: string[] = [];
-  let field = '';
-  let quoted = false;
-  for (let i = 0; i < text.length; i++) {
-    const ch = text[i];
-    if (quoted) {
-      if (ch === '"' && text[i + 1] === '"') {
-        field += '"';
-        i++;
-      } else if (ch === '"') quoted = false;
-      else field += ch;
-    } else if (ch === '"') quoted = true;
-    else if (ch === ',') {
-      row.push(field);
-      field = '';
-    } else if (ch === '\n' || ch === '\r') {
-      if (ch === '\r' && text[i + 1] === '\n') i++;
-      row.push(field);
-      rows.push(row);
-      row = [];
-      field = '';
-    } else field += ch;
-  }
-  if (field !== '' || row.length > 0) {
-    row.push(field);
-    rows.push(row);
-  }
-  return rows;
+  const parsed = Papa.parse<string[]>(text, { skipEmptyLines: true });
+  const [first] = parsed.errors;
+  if (first !== undefined) throw new Error(`CSV row ${(first.row ?? 0) + 1}: ${first.message}`);
+  return parsed.data;
 }
 
 /**
