@@ -11,11 +11,11 @@
 //! 2. if the base is farther than the joint's threshold from the segment, the difference
 //!    q_p⁻¹·q is wavelet coded just finely enough to come within it ([`residual`]).
 //!
-//! Thresholds: lower body (the root and the leg chains) E_l = `et`, upper body
-//! E_u = `upper_ratio` · `et` — the thesis's two. `limb_scaling` > 1 (ours, off by default)
-//! raises the threshold of joints that move short limbs, see [`joint_thresholds`]. Every threshold is checked on the decoded output (after
-//! projection onto the joint's DOFs and f32 rounding), so each joint's largest rotation error
-//! in every segment is within it — unless `smooth=1`, which bends the start of each segment
+//! Thresholds ([`thresholds`]): lower body (the root and the leg chains) E_l = `et`, upper
+//! body E_u = `upper_ratio` · `et` — the thesis's two. `limb_scaling` > 1 (ours, off by
+//! default) raises the threshold of joints that move short limbs. Every threshold is checked
+//! on the decoded output (after projection onto the joint's DOFs and f32 rounding), so each
+//! joint's largest rotation error in every segment is within it — unless `smooth=1`, which bends the start of each segment
 //! afterwards ([`smoothing`]). Translation channels: [`root`].
 //!
 //! # Skeletons the database does not know
@@ -45,8 +45,10 @@ mod settings;
 pub mod slerp;
 pub mod smoothing;
 pub mod stream_models;
+pub mod thresholds;
 
 pub use database::{BuildSettings, Database};
+pub use thresholds::{joint_thresholds, lower_body};
 
 use super::params::{ParamKind, ParamSpec, Params};
 use super::{Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources, SegmentDecoder};
@@ -212,67 +214,6 @@ pub fn segment_weights(skeleton: &Skeleton, joints: &[RotatingJoint]) -> Vec<f64
     let limbs = skeleton.limb_lengths();
     let longest = limbs.iter().cloned().fold(0.0f64, f64::max);
     joints.iter().map(|j| if longest > 0.0 { limbs[j.joint] / longest } else { 1.0 }).collect()
-}
-
-/// Which joints are lower body: the root and every joint under a child of the root whose
-/// rest pose lies, on average, below the root (the leg chains); the rest is upper body.
-pub fn lower_body(skeleton: &Skeleton) -> Vec<bool> {
-    let rest = skeleton.rest_positions();
-    let mut lower = vec![false; skeleton.joints.len()];
-    let mut chain = vec![None; skeleton.joints.len()];
-    for (j, joint) in skeleton.joints.iter().enumerate() {
-        chain[j] = match joint.parent {
-            None => None,
-            Some(p) if skeleton.joints[p].parent.is_none() => Some(j),
-            Some(p) => chain[p],
-        };
-    }
-    let roots: Vec<usize> =
-        (0..skeleton.joints.len()).filter(|&j| skeleton.joints[j].parent.is_none()).collect();
-    for top in (0..skeleton.joints.len()).filter(|&j| chain[j] == Some(j)) {
-        let members: Vec<usize> =
-            (0..skeleton.joints.len()).filter(|&j| chain[j] == Some(top)).collect();
-        let root_y = skeleton.joints[top].parent.map_or(0.0, |p| rest[p][1]);
-        let mean_y = members.iter().map(|&m| rest[m][1]).sum::<f64>() / members.len() as f64;
-        if mean_y < root_y {
-            members.iter().for_each(|&m| lower[m] = true);
-        }
-    }
-    roots.iter().for_each(|&r| lower[r] = true);
-    lower
-}
-
-/// Each rotating joint's threshold: E_l = `et` for the lower body, E_u = `upper_ratio` · `et`
-/// for the upper body (thesis), times min(`limb_scaling`, R / reach) where reach is the
-/// limb the joint moves ([`Skeleton::limb_lengths`]) and R the longest such limb of its body
-/// part below the root. A rotation error θ moves the limb's end by about θ · reach, so with
-/// scaling a hand or toe may turn as far as moves its end the distance E_l or E_u moves the
-/// whole leg or arm — capped, since a short limb still shows its orientation.
-pub fn joint_thresholds(
-    skeleton: &Skeleton,
-    joints: &[RotatingJoint],
-    et: f64,
-    upper_ratio: f64,
-    limb_scaling: f64,
-) -> Vec<f64> {
-    let lower = lower_body(skeleton);
-    let reach = skeleton.limb_lengths();
-    let longest = |part: bool| {
-        (0..skeleton.joints.len())
-            .filter(|&i| lower[i] == part && skeleton.joints[i].parent.is_some())
-            .map(|i| reach[i])
-            .fold(0.0f64, f64::max)
-    };
-    let longest = [longest(false), longest(true)];
-    joints
-        .iter()
-        .map(|j| {
-            let part = lower[j.joint];
-            let threshold = if part { et } else { et * upper_ratio };
-            let ratio = longest[part as usize] / reach[j.joint].max(f64::MIN_POSITIVE);
-            threshold * ratio.clamp(1.0, limb_scaling.max(1.0))
-        })
-        .collect()
 }
 
 /// What both sides derive from the skeleton, the settings and the database.
