@@ -87,12 +87,12 @@ export type CodecRequestBody =
   /** BVH text of the clip's most recent `evaluate` or `decode` result (the decoded motion). */
   | { kind: 'exportDecodedBvh'; clipKey: string }
   /**
-   * Crowd (thesis § 6.5): one `spiht` encode of the clip at `totalKbps`, shared among
+   * Crowd (thesis § 6.5): one encode of the clip at `totalKbps` by the embedded codec (`spiht`), shared among
    * characters at `distances` by `crowdBudgets`, each cut to its share by `truncateStream`.
    */
   | { kind: 'crowd'; clipKey: string; distances: number[]; totalKbps: number }
   /**
-   * Streaming view: one `spiht` encode of the clip at `sourceKbps` (segments of `window`
+   * Streaming view: one encode of the clip at `sourceKbps` by the embedded codec (`spiht`; segments of `window`
    * frames), its segments sent as packets over the simulated `link`, decoded as they arrive.
    */
   | { kind: 'stream'; clipKey: string; sourceKbps: number; window: number; link: LinkSettings }
@@ -107,6 +107,12 @@ export type CodecRequestBody =
   | { kind: 'primitiveDatabase' };
 
 export type CodecRequest = CodecRequestBody & { id: number; lane?: string };
+
+/** A request's kind, which names its answer in `CodecAnswers`. */
+export type CodecRequestKind = CodecRequestBody['kind'];
+
+/** The request body of one kind. */
+export type CodecRequestOf<K extends CodecRequestKind> = Extract<CodecRequestBody, { kind: K }>;
 
 export interface CodecAnswers {
   listCodecs: CodecDescription[];
@@ -181,6 +187,6 @@ export interface StreamAnswer {
 }
 
 export type CodecResponse =
-  | { id: number; ok: true; value: unknown }
+  | { id: number; ok: true; value: CodecAnswers[CodecRequestKind] }
   | { id: number; ok: false; error: string }
   | { id: number; stale: true };

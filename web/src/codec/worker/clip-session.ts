@@ -1,0 +1,122 @@
+/**
+ * A loaded clip and everything the worker derived from it, in one object, so dropping a clip
+ * cannot forget a cache: replacing or releasing it frees the session with one `free()`.
+ */
+import type { CodecParams, EvaluationReport, WasmClip, CodecModule } from '../wasm-codec.ts';
+import { DecodedFigures } from '../decoded-figures.ts';
+import { EmbeddedCuts } from '../embedded-cuts.ts';
+import { WindowPreviews, type FrameWindow } from '../window-preview.ts';
+
+/** The views that encode the clip once and reuse that stream while their settings stay. */
+export type SourcePurpose = 'crowd' | 'streaming';
+
+/** What a `decode` measured of its picture, so a `measure` of it need not encode again. */
+export interface PictureTimings {
+  params: CodecParams;
+  stream: Uint8Array;
+  encodeMs: number;
+  decodeMs: number;
+}
+
+export class ClipSession {
+  /**
+   * The newest whole-clip decode and its codec: exported as BVH; a window preview (never one
+   * itself) splices into it when it is of the preview's codec.
+   */
+  private decoded: { clip: WasmClip; codec: string } | undefined;
+  private readonly sources = new Map<SourcePurpose, { settings: string; stream: Uint8Array }>();
+  // The helpers below are keyed by clip; each session has its own, holding this clip only.
+  private readonly cuts = new EmbeddedCuts();
+  private readonly pictures = new DecodedFigures();
+  private readonly previews = new WindowPreviews();
+
+  constructor(
+    private readonly key: string,
+    readonly clip: WasmClip,
+  ) {}
+
+  /** Releases the WASM objects the session owns: the clip and its kept decode. */
+  free(): void {
+    this.clip.free();
+    this.decoded?.clip.free();
+    this.decoded = undefined;
+  }
+
+  /** An embedded codec's knob value as a cut of one cached encode, or undefined (embedded-cuts.ts). */
+  cut(module: CodecModule, codec: string, params: CodecParams): Uint8Array | undefined {
+    return this.cuts.cut(module, this.key, this.clip, codec, params);
+  }
+
+  /** Records a real encode (not a cut), the measured speed that decides on window previews. */
+  noteEncode(codec: string, frames: number, encodeMs: number): void {
+    this.previews.noteEncode(this.key, codec, frames, encodeMs);
+  }
+
+  /** The frames to preview at `playhead`, or undefined when `codec` encodes the whole clip fast enough. */
+  previewWindow(codec: string, playhead: number): FrameWindow | undefined {
+    return this.previews.window(this.key, codec, this.clip.frameCount, this.clip.frameRate, playhead);
+  }
+
+  /** What a window preview of `codec` splices into: its newest decode, else the clip itself. */
+  windowBase(codec: string): WasmClip {
+    return this.decoded?.codec === codec ? this.decoded.clip : this.clip;
+  }
+
+  /**
+   * Keeps `clip` (the session now owns it) as the newest whole-clip decode; with `picture`, its
+   * figures can be reported later without an encode, otherwise older figures are dropped.
+   */
+  keepDecoded(codec: string, clip: WasmClip, picture?: PictureTimings): void {
+    this.decoded?.clip.free();
+    this.decoded = { clip, codec };
+    if (picture === undefined) this.pictures.release(this.key);
+    else this.pictures.keep(this.key, codec, picture.params, picture.stream, picture.encodeMs, picture.decodeMs);
+  }
+
+  /** The report of the newest decode when it is exactly `codec` with `params`, else undefined. */
+  pictureReport(module: CodecModule, codec: string, params: CodecParams): EvaluationReport | undefined {
+    return this.pictures.report(module, this.key, this.clip, this.decoded?.clip, codec, params);
+  }
+
+  /** The newest whole-clip decode as BVH text. */
+  decodedBvh(): string {
+    if (this.decoded === undefined) throw new Error('nothing decoded yet for this clip: move the knob first');
+    return this.decoded.clip.toBvh();
+  }
+
+  /** The clip encoded with `codec` and `params` for `purpose`, encoded again only when those change. */
+  sourceStream(purpose: SourcePurpose, module: CodecModule, codec: string, params: CodecParams): Uint8Array {
+    const settings = JSON.stringify({ codec, params });
+    let source = this.sources.get(purpose);
+    if (source?.settings !== settings) {
+      source = { settings, stream: module.encodeClip(this.clip, codec, JSON.stringify(params)) };
+      this.sources.set(purpose, source);
+    }
+    return source.stream;
+  }
+}
+
+/** The loaded clips by the page's clip key, one session each (the page keeps several at once). */
+export class ClipSessions {
+  private readonly sessions = new Map<string, ClipSession>();
+
+  /** Makes `clip` the loaded clip `key`, freeing the session loaded there before. */
+  open(key: string, clip: WasmClip): ClipSession {
+    this.release(key);
+    const session = new ClipSession(key, clip);
+    this.sessions.set(key, session);
+    return session;
+  }
+
+  get(key: string): ClipSession {
+    const session = this.sessions.get(key);
+    if (session === undefined) throw new Error(`clip ${key} is not loaded`);
+    return session;
+  }
+
+  /** Frees the session of `key`, if one is loaded. */
+  release(key: string): void {
+    this.sessions.get(key)?.free();
+    this.sessions.delete(key);
+  }
+}

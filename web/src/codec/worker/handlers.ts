@@ -1,0 +1,162 @@
+/**
+ * The worker's answer to each request kind. The table is typed by the protocol's answer map,
+ * so the compiler checks every answer here, not only where the page reads it.
+ */
+import { listCodecs, type CodecModule, type EvaluationReport, type WasmClip } from '../wasm-codec.ts';
+import type { ErrorReport } from '../boundary-types.ts';
+import type { BitAllocation, BlendTransition, CodecAnswers, CodecRequestKind, CodecRequestOf, CrowdCharacter } from '../codec-protocol.ts';
+import { receiveOverLink } from '../stream-over-link.ts';
+import { decodeWindow } from '../window-preview.ts';
+import { parseClip, skeletonMotion } from './clip-conversion.ts';
+import type { ClipSessions } from './clip-session.ts';
+import type { LoadedDatabase } from './loaded-database.ts';
+
+/** What the handlers work on: the codec module, the loaded clips and the database the module holds. */
+export interface WorkerState {
+  module: CodecModule;
+  clips: ClipSessions;
+  database: LoadedDatabase;
+}
+
+type Handler<K extends CodecRequestKind> = (request: CodecRequestOf<K>, worker: WorkerState) => CodecAnswers[K];
+
+const handlers: { [K in CodecRequestKind]: Handler<K> } = {
+  listCodecs: (_request, { module }) => listCodecs(module),
+  loadClip: ({ clipKey, source, rig }, { module, clips }) => skeletonMotion(clips.open(clipKey, parseClip(module, source)).clip, rig === true),
+  releaseClip: ({ clipKey }, { clips }) => {
+    clips.release(clipKey);
+    return null;
+  },
+  blend: ({ clipKey, thenKey, resultKey, frames, boneWeighted, rig }, { module, clips }) => {
+    const started = performance.now();
+    const blended = module.blendClips(clips.get(clipKey).clip, clips.get(thenKey).clip, frames, boneWeighted);
+    try {
+      const { clip } = clips.open(resultKey, blended.clip());
+      return {
+        transition: JSON.parse(blended.transition()) as BlendTransition,
+        blendMs: performance.now() - started,
+        motion: skeletonMotion(clip, rig === true),
+      };
+    } finally {
+      blended.free();
+    }
+  },
+  evaluate: ({ clipKey, codec, params, rig }, { module, clips }) => {
+    const session = clips.get(clipKey);
+    const evaluation = module.evaluateCodec(session.clip, codec, JSON.stringify(params));
+    try {
+      const report = JSON.parse(evaluation.report()) as EvaluationReport;
+      session.noteEncode(codec, report.frames, (report.encode_us_per_frame * report.frames) / 1000);
+      const decodedClip = evaluation.decoded();
+      session.keepDecoded(codec, decodedClip);
+      return { report, decoded: skeletonMotion(decodedClip, rig === true), stream: evaluation.stream() };
+    } finally {
+      evaluation.free();
+    }
+  },
+  decode: ({ clipKey, codec, params, rig, embeddedCut, previewFrame }, { module, clips }) => {
+    const session = clips.get(clipKey);
+    const cut = embeddedCut ? session.cut(module, codec, params) : undefined;
+    const window = cut === undefined && previewFrame !== undefined ? session.previewWindow(codec, previewFrame) : undefined;
+    if (window !== undefined) {
+      const preview = decodeWindow(module, session.clip, session.windowBase(codec), codec, params, window);
+      session.noteEncode(codec, window.frameCount, preview.figures.encodeMs);
+      try {
+        return { decoded: skeletonMotion(preview.spliced, rig === true), stream: preview.stream, window: preview.figures };
+      } finally {
+        preview.spliced.free();
+      }
+    }
+    const started = performance.now();
+    const stream = cut ?? module.encodeClip(session.clip, codec, JSON.stringify(params));
+    const encodeMs = performance.now() - started;
+    if (cut === undefined) session.noteEncode(codec, session.clip.frameCount, encodeMs);
+    const decodedClip = module.decodeStream(stream);
+    session.keepDecoded(codec, decodedClip, { params, stream, encodeMs, decodeMs: performance.now() - started - encodeMs });
+    return { decoded: skeletonMotion(decodedClip, rig === true), stream, cut: cut !== undefined };
+  },
+  bitAllocation: ({ stream }, { module }) => JSON.parse(module.spihtBitAllocation(stream)) as BitAllocation,
+  measure: ({ clipKey, codec, params, ofPicture }, { module, clips }) => {
+    const session = clips.get(clipKey);
+    const ofDecoded = ofPicture ? session.pictureReport(module, codec, params) : undefined;
+    if (ofDecoded !== undefined) return ofDecoded;
+    const evaluation = module.evaluateCodec(session.clip, codec, JSON.stringify(params));
+    try {
+      return JSON.parse(evaluation.report()) as EvaluationReport;
+    } finally {
+      evaluation.free();
+    }
+  },
+  exportDecodedBvh: ({ clipKey }, { clips }) => clips.get(clipKey).decodedBvh(),
+  crowd: ({ clipKey, distances, totalKbps }, { module, clips }) => {
+    const session = clips.get(clipKey);
+    const { clip } = session;
+    // Every share is at most the total, so one encode at the total serves every character.
+    const master = session.sourceStream('crowd', module, embeddedCodec(module), { kbps: totalKbps });
+    const budgets = JSON.parse(module.crowdBudgets(JSON.stringify(distances), totalKbps)) as number[];
+    const characters = budgets.map((kbps): CrowdCharacter => {
+      const started = performance.now();
+      const stream = module.truncateStream(master, kbps);
+      return freeAfter(module.decodeStream(stream), (decodedClip) => {
+        const decoded = skeletonMotion(decodedClip, true);
+        const decodeMs = performance.now() - started;
+        const errors = JSON.parse(clip.errorAgainst(decodedClip)) as ErrorReport;
+        return { kbps, streamBytes: stream.length, errMeanCm: errors.pos_err_mean_cm, decodeMs, decoded };
+      });
+    });
+    const meanDecodeMs = characters.reduce((sum, c) => sum + c.decodeMs, 0) / Math.max(characters.length, 1);
+    const durationMs = (clip.frameCount / clip.frameRate) * 1000;
+    return { characters, realTimeCharacters: Math.floor(durationMs / meanDecodeMs) };
+  },
+  stream: ({ clipKey, sourceKbps, window, link }, { module, clips }) => {
+    const session = clips.get(clipKey);
+    const source = session.sourceStream('streaming', module, embeddedCodec(module), { kbps: sourceKbps, window });
+    const started = performance.now();
+    const { played, ...reception } = receiveOverLink(module, session.clip, source, link);
+    return freeAfter(played, (playedClip) => {
+      const motion = skeletonMotion(playedClip, true);
+      return { ...reception, decodeMs: performance.now() - started, played: motion };
+    });
+  },
+  loadPrimitiveDatabase: ({ bytes }, { module, database }) => database.load(module, bytes),
+  buildPrimitiveDatabase: ({ training }, { module, database }) => database.build(module, training),
+  primitiveDatabase: (_request, { database }) => database.info,
+};
+
+export function handle<K extends CodecRequestKind>(request: CodecRequestOf<K>, worker: WorkerState): CodecAnswers[K] {
+  return handlers[request.kind](request, worker);
+}
+
+/**
+ * Every typed array's buffer in an answer, for the reply to move rather than copy. Safe because
+ * answers hold only arrays made for them: wasm-bindgen returns copies, and what a session keeps
+ * of an answer (a decode's stream, a database's bytes) it keeps as a copy.
+ */
+export function answerBuffers(answer: unknown): ArrayBuffer[] {
+  const found = new Set<ArrayBuffer>();
+  const visit = (value: unknown): void => {
+    if (ArrayBuffer.isView(value)) {
+      if (value.buffer instanceof ArrayBuffer) found.add(value.buffer);
+    } else if (typeof value === 'object' && value !== null) {
+      for (const item of Object.values(value)) visit(item);
+    }
+  };
+  visit(answer);
+  return [...found];
+}
+
+/** The crowd and streaming views need cuts of a stream, so they encode with the embedded codec. */
+function embeddedCodec(module: CodecModule): string {
+  const codec = listCodecs(module).find((c) => c.capabilities.embedded);
+  if (codec === undefined) throw new Error('no registered codec is embedded (cuttable without re-encoding)');
+  return codec.name;
+}
+
+/** `use(clip)`, then frees the clip whatever happened. */
+function freeAfter<T>(clip: WasmClip, use: (clip: WasmClip) => T): T {
+  try {
+    return use(clip);
+  } finally {
+    clip.free();
+  }
+}
