@@ -1,0 +1,115 @@
+/**
+ * The codec worker's handlers on the real WASM build and a real clip (CMU 05_02): a clip's
+ * session frees everything derived from it when the clip is replaced or released, answers
+ * carry only buffers of their own (so the worker can move them to the page), and the crowd
+ * and streaming views encode once per setting with the codec the descriptors call embedded.
+ */
+import { readFileSync } from 'node:fs';
+import path from 'node:path';
+import { beforeAll, describe, expect, it, vi } from 'vitest';
+import * as wasm from '../../wasm/pkg/mocap_codec.js';
+import type { ClipSource } from '../../web/src/codec/codec-protocol.ts';
+import { listCodecs, type CodecModule } from '../../web/src/codec/wasm-codec.ts';
+import { ClipSessions } from '../../web/src/codec/worker/clip-session.ts';
+import { answerBuffers, handle, type WorkerState } from '../../web/src/codec/worker/handlers.ts';
+import { LoadedDatabase } from '../../web/src/codec/worker/loaded-database.ts';
+import type { LinkSettings } from '../../web/src/playground/link-simulation.ts';
+import { hasMocapData, mocapFile, repoRoot } from '../data-dir.ts';
+
+const module = wasm as unknown as CodecModule;
+const LINK: LinkSettings = { kbps: 64, lossPercent: 0, latencyMs: 50, jitterMs: 20, startupMs: 500, seed: 1, mode: 'fit', minCutBytes: 48 };
+
+beforeAll(() => {
+  wasm.initSync({ module: readFileSync(path.join(repoRoot, 'wasm', 'pkg', 'mocap_codec_bg.wasm')) });
+});
+
+function freshWorker(codecModule: CodecModule = module): WorkerState {
+  return { module: codecModule, clips: new ClipSessions(), database: new LoadedDatabase() };
+}
+
+/** What the worker's reply does to an answer: its buffers move to the page. */
+function moveToPage<T>(answer: T): T {
+  return structuredClone(answer, { transfer: answerBuffers(answer) });
+}
+
+describe.skipIf(!hasMocapData)("the codec worker's handlers on 05_02", () => {
+  let source: ClipSource;
+  beforeAll(() => {
+    const asfText = readFileSync(mocapFile('asf-amc/05/05.asf'), 'utf8');
+    source = { format: 'asf-amc', name: '05_02', asfText, amcText: readFileSync(mocapFile('asf-amc/05/05_02.amc'), 'utf8'), fps: 120 };
+  });
+
+  it('frees the clip and its decode when the clip is replaced or released', () => {
+    const worker = freshWorker();
+    handle({ kind: 'loadClip', clipKey: 'a', source }, worker);
+    handle({ kind: 'decode', clipKey: 'a', codec: 'wavelet', params: {} }, worker);
+    expect(handle({ kind: 'exportDecodedBvh', clipKey: 'a' }, worker)).toMatch(/^HIERARCHY/);
+    const frees = vi.spyOn(wasm.Clip.prototype, 'free');
+    try {
+      handle({ kind: 'loadClip', clipKey: 'a', source }, worker);
+      expect(frees).toHaveBeenCalledTimes(2);
+      expect(() => handle({ kind: 'exportDecodedBvh', clipKey: 'a' }, worker)).toThrow('nothing decoded yet');
+      frees.mockClear();
+      handle({ kind: 'releaseClip', clipKey: 'a' }, worker);
+      expect(frees).toHaveBeenCalledTimes(1);
+      expect(() => handle({ kind: 'decode', clipKey: 'a', codec: 'wavelet', params: {} }, worker)).toThrow('clip a is not loaded');
+      handle({ kind: 'releaseClip', clipKey: 'a' }, worker);
+      expect(frees).toHaveBeenCalledTimes(1);
+    } finally {
+      frees.mockRestore();
+    }
+  });
+
+  it('answers with buffers of their own: moving them to the page leaves the session intact', () => {
+    const worker = freshWorker();
+    const loaded = handle({ kind: 'loadClip', clipKey: 'a', source, rig: true }, worker);
+    const drawn = moveToPage(loaded);
+    expect(loaded.positionsCm.length).toBe(0); // moved, not copied
+    expect(drawn.positionsCm.length).toBe(drawn.frameCount * drawn.jointCount * 3);
+    expect(drawn.jointParents.length).toBe(drawn.jointCount);
+
+    const params = { cr: 40 };
+    const picture = moveToPage(handle({ kind: 'decode', clipKey: 'a', codec: 'spiht', params, embeddedCut: true }, worker));
+    expect(picture.cut).toBe(true);
+    // The figures come from the session's copy of the moved stream, the next cut from its kept encode.
+    const figures = handle({ kind: 'measure', clipKey: 'a', codec: 'spiht', params, ofPicture: true }, worker);
+    expect(figures.codec).toBe('spiht');
+    expect(figures.payload_bytes).toBeGreaterThan(0);
+    expect(figures.payload_bytes).toBeLessThan(picture.stream.length);
+    const next = handle({ kind: 'decode', clipKey: 'a', codec: 'spiht', params: { cr: 80 }, embeddedCut: true }, worker);
+    expect(next.cut).toBe(true);
+    expect(next.stream.length).toBeLessThan(picture.stream.length);
+
+    const crowd = moveToPage(handle({ kind: 'crowd', clipKey: 'a', distances: [1, 8], totalKbps: 32 }, worker));
+    expect(crowd.characters).toHaveLength(2);
+    expect(handle({ kind: 'crowd', clipKey: 'a', distances: [1, 8], totalKbps: 32 }, worker).characters[0].streamBytes).toBe(
+      crowd.characters[0].streamBytes,
+    );
+    handle({ kind: 'releaseClip', clipKey: 'a' }, worker);
+  });
+
+  it('encodes the crowd and streaming sources once per setting, with the codec listed as embedded', () => {
+    const encodeClip = vi.fn(module.encodeClip);
+    const worker = freshWorker({ ...module, encodeClip });
+    handle({ kind: 'loadClip', clipKey: 'a', source }, worker);
+    for (let i = 0; i < 2; i++) {
+      handle({ kind: 'crowd', clipKey: 'a', distances: [1, 4, 16], totalKbps: 32 }, worker);
+      handle({ kind: 'stream', clipKey: 'a', sourceKbps: 16, window: 64, link: LINK }, worker);
+    }
+    const embedded = listCodecs(module).find((c) => c.capabilities.embedded)?.name;
+    expect(encodeClip.mock.calls.map(([, codec, params]) => [codec, params])).toEqual([
+      [embedded, '{"kbps":32}'],
+      [embedded, '{"kbps":16,"window":64}'],
+    ]);
+    handle({ kind: 'crowd', clipKey: 'a', distances: [1], totalKbps: 24 }, worker);
+    expect(encodeClip).toHaveBeenCalledTimes(3);
+    handle({ kind: 'releaseClip', clipKey: 'a' }, worker);
+
+    // Without an embedded codec the views say so rather than guess a codec's name.
+    const unembedded = listCodecs(module).map((c) => ({ ...c, capabilities: { ...c.capabilities, embedded: false } }));
+    const plain = freshWorker({ ...module, codecList: () => JSON.stringify(unembedded) });
+    handle({ kind: 'loadClip', clipKey: 'a', source }, plain);
+    expect(() => handle({ kind: 'crowd', clipKey: 'a', distances: [1], totalKbps: 32 }, plain)).toThrow('no registered codec is embedded');
+    handle({ kind: 'releaseClip', clipKey: 'a' }, plain);
+  });
+});
