@@ -7,6 +7,7 @@
  * IndexedDB is unavailable or an entry does not load, the caller trains as before.
  */
 import { openDB, type DBSchema, type IDBPDatabase } from 'idb';
+import { sha256Hex } from '../site/sha256.ts';
 import type { ClipSource } from './codec-protocol.ts';
 
 interface DatabaseCacheDb extends DBSchema {
@@ -28,9 +29,7 @@ function cache(): Promise<IDBPDatabase<DatabaseCacheDb>> {
 
 /** The cache key of a database trained on `sources`, in order. */
 export async function trainingKey(sources: readonly ClipSource[]): Promise<string> {
-  const text = JSON.stringify(sources);
-  const digest = await crypto.subtle.digest('SHA-256', new TextEncoder().encode(text));
-  const hex = [...new Uint8Array(digest)].map((b) => b.toString(16).padStart(2, '0')).join('');
+  const hex = await sha256Hex(new TextEncoder().encode(JSON.stringify(sources)));
   return `${sources.map((s) => s.name).join('+')}:${hex}`;
 }
 

@@ -34,9 +34,3 @@ export async function fetchBytes(path: string, onBytes: ProgressListener = () =>
   }
   return bytes;
 }
-
-/** SHA-256 (hex) of `bytes`. */
-export async function sha256Hex(bytes: Uint8Array): Promise<string> {
-  const digest = await crypto.subtle.digest('SHA-256', bytes as Uint8Array<ArrayBuffer>);
-  return [...new Uint8Array(digest)].map((b) => b.toString(16).padStart(2, '0')).join('');
-}

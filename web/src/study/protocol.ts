@@ -3,6 +3,7 @@
  * cross-references a schema cannot express), and the hash stored with every result.
  */
 import Ajv, { type ErrorObject } from 'ajv';
+import { sha256Hex } from '../site/sha256.ts';
 import { protocolSchema, type ProcedureParams, type ProcedureType } from './protocol-schema.ts';
 import type { StaircaseParams } from './staircase.ts';
 
@@ -154,7 +155,5 @@ export function canonicalJson(value: unknown): string {
 
 /** SHA-256 (hex) of the canonical JSON of the file as written (before defaults are filled). */
 export async function protocolHash(raw: unknown): Promise<string> {
-  const bytes = new TextEncoder().encode(canonicalJson(raw));
-  const digest = await crypto.subtle.digest('SHA-256', bytes);
-  return [...new Uint8Array(digest)].map((b) => b.toString(16).padStart(2, '0')).join('');
+  return sha256Hex(new TextEncoder().encode(canonicalJson(raw)));
 }

@@ -13,7 +13,8 @@ import { buildLibraryDatabase, THESIS_TRAINING_CLIPS } from '../codec/primitive-
 import type { CodecParams } from '../codec/wasm-codec.ts';
 import { loadIndexedClip } from '../library/clip-library.ts';
 import type { LibraryIndex, LibraryIndexEntry } from '../library/library-index.ts';
-import { fetchBytes, sha256Hex } from '../site/fetch-progress.ts';
+import { fetchBytes } from '../site/fetch-progress.ts';
+import { sha256Hex } from '../site/sha256.ts';
 import type { SiteDatabase } from '../site/site-manifest.ts';
 import type { Protocol } from './protocol.ts';
 import type { TrialSpec } from './trial-plan.ts';
