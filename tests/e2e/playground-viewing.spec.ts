@@ -1,6 +1,8 @@
 /**
- * The playground on a library clip: every registered codec's knob changes the figures and the
- * picture; scrubbing shows the same frame on both skeletons; side-by-side and overlay views.
+ * The playground on a library clip: it opens on the library's first clip, in view from its
+ * first frame to its last; every registered codec's knob changes the figures and the picture,
+ * and nothing moves the slider while the work runs; scrubbing shows the same frame on both
+ * skeletons; side-by-side and overlay views.
  */
 import { expect, test } from '@playwright/test';
 import { hasMocapData } from '../data-dir.ts';
@@ -11,7 +13,7 @@ test.skip(!hasMocapData, 'needs MOCAP_DATA_DIR');
 test('every codec knob changes CR (and error for lossy codecs) and redraws the decoded character', async ({ page }) => {
   const errors = watchForErrors(page);
   await page.goto('/');
-  await expect(page.getByTestId('status')).toContainText('21 clips');
+  await expect(page.getByTestId('clip-select').locator('option[value^="data:"]')).toHaveCount(21);
   await openLibraryClip(page, 'asf-amc/02/02_01.amc', 343);
   await page.getByTestId('play-pause').click();
   await expect(page.getByTestId('play-pause')).toHaveText('Play');
@@ -54,6 +56,50 @@ test('every codec knob changes CR (and error for lossy codecs) and redraws the d
   }
   await codecSelect.selectOption('wavelet');
   await expect(page.getByTestId('error-message')).toBeHidden();
+  expect(errors).toEqual([]);
+});
+
+test('opens on the first library clip with both characters in view; the slider stays put while an encode runs', async ({ page }) => {
+  const errors = watchForErrors(page);
+  await page.goto('/');
+  const select = page.getByTestId('clip-select');
+  const first = select.locator('option[value^="data:"]').first();
+  await expect(first).toBeAttached();
+  const firstKey = (await first.getAttribute('value'))!;
+  await expect(select).toHaveValue(firstKey);
+  await expect(page.getByTestId('status')).toContainText(/: \d+ frames, \d+ joints/);
+  await expect(page.getByTestId('figure-cr')).toHaveText(/^\d+(\.\d+)?:1$/);
+  await page.getByTestId('play-pause').click();
+  const last = Number(await page.getByTestId('frame-scrubber').getAttribute('max'));
+  for (const frame of [0, Math.round(last / 2), last]) {
+    await page.getByTestId('frame-scrubber').fill(String(frame));
+    await expect.poll(async () => Math.min(...Object.values(await characterPixels(page))), { message: `both characters drawn at frame ${frame}` }).toBeGreaterThan(200);
+  }
+
+  // spiht: a cut at once, then the direct encode (long enough for the busy indicator) once the knob rests.
+  await page.getByTestId('codec-select').selectOption('spiht');
+  await expect(page.getByTestId('status')).toContainText('encoded directly');
+  const watch = page.evaluate(
+    () =>
+      new Promise<{ tops: number[]; busySeen: boolean }>((resolve) => {
+        const slider = document.querySelector<HTMLElement>('[data-testid=alpha-slider]')!;
+        const busy = document.querySelector<HTMLElement>('[data-testid=busy]')!;
+        const status = document.querySelector<HTMLElement>('[data-testid=status]')!;
+        const tops: number[] = [];
+        let busySeen = false;
+        const sample = () => {
+          tops.push(slider.getBoundingClientRect().top);
+          busySeen ||= getComputedStyle(busy).visibility === 'visible';
+          if (busySeen && status.textContent!.includes('encoded directly') && getComputedStyle(busy).visibility === 'hidden') resolve({ tops, busySeen });
+          else requestAnimationFrame(sample);
+        };
+        requestAnimationFrame(sample);
+      }),
+  );
+  await page.getByTestId('alpha-slider').fill('700');
+  const { tops, busySeen } = await watch;
+  expect(busySeen).toBe(true);
+  expect(new Set(tops).size, `slider tops ${[...new Set(tops)].join(', ')}`).toBe(1);
   expect(errors).toEqual([]);
 });
 

@@ -7,6 +7,7 @@
 import type { CodecClient } from '../codec/codec-client.ts';
 import { StaleRequestError } from '../codec/codec-client.ts';
 import type { BitAllocation } from '../codec/codec-protocol.ts';
+import type { Panel } from './panel.ts';
 import { AXIS_STYLE, ChartSlot, SERIES_COLORS, barPaths, labelledBarAxis } from './rd-plots.ts';
 
 export type AllocationGrouping = 'joint' | 'channel';
@@ -81,7 +82,7 @@ export interface AllocationElements {
 }
 
 /** The panel: asks the worker for the allocation of each new `spiht` stream and draws it. */
-export class AllocationPanel {
+export class AllocationPanel implements Panel {
   private readonly slot: ChartSlot;
   private shown: { allocation: BitAllocation; label: string } | undefined;
 
@@ -109,12 +110,21 @@ export class AllocationPanel {
   /** No `spiht` stream to show: says why. */
   clear(message: string): void {
     this.shown = undefined;
-    this.elements.plot.replaceChildren();
+    this.slot.clear();
     this.elements.note.textContent = message;
+  }
+
+  /** The allocation shown belongs to the previous clip; this clip's follows its encode. */
+  setClip(): void {
+    this.clear('The bit allocation follows the spiht encode of this clip.');
   }
 
   resize(): void {
     this.slot.resize();
+  }
+
+  dispose(): void {
+    this.slot.clear();
   }
 
   private draw(): void {

@@ -9,24 +9,12 @@ import type { BlendAnswer, BlendTransition, SkeletonMotion } from '../codec/code
 import type { CodecDescription } from '../codec/wasm-codec.ts';
 import type { LibraryClip } from '../library/clip-library.ts';
 import type { BusyIndicator } from './busy-indicator.ts';
+import type { KnobSession } from './knob-session.ts';
 import type { PlaygroundElements } from './page-elements.ts';
+import { asRigged, type Panel, type PlaygroundClip } from './panel.ts';
 
-/** The clip on screen, which the join starts from. */
-export interface CurrentClip {
-  key: string;
-  name: string;
-  skeleton?: string;
-  fps: number;
-}
-
-export interface JoinedClip extends CurrentClip {
-  /** The page's pick count when Join was pressed: a later pick wins over this join. */
-  pick: number;
-  motion: SkeletonMotion;
-  transition: BlendTransition;
-  /** One line for the status: where the transition is and what it cost. */
-  summary: string;
-}
+/** What a join needs of the session: a join gives way to a clip picked after Join was pressed. */
+export type JoinHost = Pick<KnobSession, 'now' | 'clipStillWanted' | 'showJoined'>;
 
 /** The thesis blends over about a quarter of a segment: a quarter of `primitives`' `max_segment`. */
 export function defaultTransitionFrames(codecs: readonly CodecDescription[]): number | undefined {
@@ -47,8 +35,8 @@ export function markTransition(mark: HTMLElement, transition: BlendTransition | 
   mark.dataset.frames = String(transition.frames);
 }
 
-export class BlendPanel {
-  private current: CurrentClip | undefined;
+export class BlendPanel implements Panel {
+  private current: PlaygroundClip | undefined;
   private candidates: LibraryClip[] = [];
   private joins = 0;
   private joining = false;
@@ -60,8 +48,7 @@ export class BlendPanel {
     private readonly ui: PlaygroundElements['blend'],
     private readonly client: CodecClient,
     private readonly busy: BusyIndicator,
-    private readonly pickCount: () => number,
-    private readonly onJoined: (joined: JoinedClip) => Promise<void>,
+    private readonly session: JoinHost,
     private readonly showError: (error: unknown) => void,
   ) {
     this.help = ui.summary.textContent ?? '';
@@ -79,13 +66,19 @@ export class BlendPanel {
     if (frames !== undefined) this.ui.frames.value = String(frames);
   }
 
-  /** The clip a join starts from. */
-  setClip(current: CurrentClip | undefined): void {
+  /** The clip a join starts from; a joined clip's transition is marked over the scrubber. */
+  setClip(current: PlaygroundClip | undefined): void {
     // Another clip's join summary or refusal no longer applies.
     if (current?.key !== this.current?.key && current?.key !== this.shownJoin) this.ui.summary.textContent = this.help;
     this.current = current;
+    markTransition(this.ui.mark, current?.join?.transition, current?.motion.frameCount ?? 0);
     this.fillThen();
   }
+
+  /** The panel has no canvas or chart. */
+  resize(): void {}
+
+  dispose(): void {}
 
   private fillThen(): void {
     const { then } = this.ui;
@@ -127,14 +120,14 @@ export class BlendPanel {
     if (!loop && then === undefined) return;
     const boneWeighted = this.ui.boneWeighted.checked;
     const resultKey = `joined:${++this.joins}`;
-    const pick = this.pickCount();
+    const pressedAt = this.session.now;
     this.joining = true;
     this.ui.join.disabled = true;
     this.ui.summary.textContent = 'Joining…';
     const started = performance.now();
-    // Another clip opened meanwhile makes this join unwanted: it ends quietly.
-    const superseded = () => this.current !== current;
-    let joined: { clip: JoinedClip; text: string } | undefined;
+    // A clip picked meanwhile makes this join unwanted: it ends quietly.
+    const superseded = () => !this.session.clipStillWanted(pressedAt);
+    let joined: { clip: PlaygroundClip; text: string } | undefined;
     try {
       // B is loaded into the worker under a key of its own for the join only.
       const thenLoadedKey = loop ? current.key : `join-then:${thenKey}`;
@@ -163,7 +156,7 @@ export class BlendPanel {
       const name = loop ? `${current.name} loop` : `${current.name} → ${thenName}`;
       const { short: summary, long } = describeJoin(answer.transition, answer.motion, boneWeighted, loop);
       const text = `${name}: ${long}; joined in ${Math.round(roundTripMs)} ms (blendClips ${Math.round(answer.blendMs)} ms in the worker).`;
-      const clip = { key: resultKey, name, skeleton: current.skeleton, fps: current.fps, pick, motion: answer.motion, transition: answer.transition, summary };
+      const clip = { key: resultKey, name, skeleton: current.skeleton, fps: current.fps, motion: asRigged(answer.motion), join: { transition: answer.transition, summary } };
       joined = { clip, text };
     } catch (error) {
       if (!superseded()) this.fail(error);
@@ -175,7 +168,7 @@ export class BlendPanel {
     // The join is done; what follows (coding the joined clip) reports its own errors.
     this.shownJoin = joined.clip.key;
     this.ui.summary.textContent = joined.text;
-    await this.onJoined(joined.clip).catch(this.showError);
+    await this.session.showJoined(joined.clip, pressedAt).catch(this.showError);
   }
 
   private fail(error: unknown): void {

@@ -1,6 +1,7 @@
 /**
  * Shows a spinner with a label for work that takes longer than ~200 ms (shorter work would
  * only flicker). Several tasks may overlap; the newest label wins until all are done.
+ * Idle, the indicator is invisible but keeps its place, so showing it moves nothing.
  */
 export const BUSY_DELAY_MS = 200;
 
@@ -11,7 +12,10 @@ export class BusyIndicator {
   constructor(
     private readonly element: HTMLElement,
     private readonly label: HTMLElement,
-  ) {}
+  ) {
+    element.hidden = false;
+    this.render();
+  }
 
   async track<T>(label: string, work: Promise<T>): Promise<T> {
     const id = this.nextId++;
@@ -30,7 +34,7 @@ export class BusyIndicator {
 
   private render(): void {
     const labels = [...this.running.values()];
-    this.element.hidden = labels.length === 0;
+    this.element.style.visibility = labels.length === 0 ? 'hidden' : 'visible';
     this.element.setAttribute('aria-busy', String(labels.length > 0));
     if (labels.length > 0) this.label.textContent = labels[labels.length - 1];
   }

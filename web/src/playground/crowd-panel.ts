@@ -7,25 +7,18 @@
 import { StaleRequestError, type CodecClient } from '../codec/codec-client.ts';
 import type { CrowdAnswer } from '../codec/codec-protocol.ts';
 import { CrowdView } from '../viewer/crowd-view.ts';
-import type { RiggedMotion } from '../viewer/motion-animation.ts';
 import type { PlaygroundElements } from './page-elements.ts';
+import { asRigged, type Panel, type PlaygroundClip } from './panel.ts';
 
-export interface CrowdClip {
-  key: string;
-  motion: RiggedMotion;
-  fps: number;
-}
-
-export class CrowdPanel {
+export class CrowdPanel implements Panel {
   private view: CrowdView | undefined;
-  private clip: CrowdClip | undefined;
+  private clip: PlaygroundClip | undefined;
   private inFlight = false;
   private again = false;
 
   constructor(
     private readonly ui: PlaygroundElements['crowd'],
     private readonly client: CodecClient,
-    private readonly toRigged: (motion: CrowdAnswer['characters'][number]['decoded']) => RiggedMotion,
     private readonly showError: (error: unknown) => void,
   ) {
     ui.start.addEventListener('click', () => this.start());
@@ -36,9 +29,16 @@ export class CrowdPanel {
   }
 
   /** The clip the crowd would show. */
-  setClip(clip: CrowdClip | undefined): void {
+  setClip(clip: PlaygroundClip | undefined): void {
     this.clip = clip;
     this.ui.start.disabled = clip === undefined;
+    this.stop();
+  }
+
+  /** The crowd view's stage follows its canvas by itself. */
+  resize(): void {}
+
+  dispose(): void {
     this.stop();
   }
 
@@ -72,7 +72,7 @@ export class CrowdPanel {
       .call({ kind: 'crowd', clipKey: clip.key, distances, totalKbps }, 'crowd')
       .then((answer) => {
         if (view !== this.view) return;
-        answer.characters.forEach((character, k) => view.setMotion(k, this.toRigged(character.decoded)));
+        answer.characters.forEach((character, k) => view.setMotion(k, asRigged(character.decoded)));
         this.showTable(answer, distances, totalKbps);
       })
       .catch((error: unknown) => {

@@ -28,6 +28,13 @@ export class ChartSlot {
     this.chart = new uPlot({ ...options, width, height: 220 }, data, this.container);
   }
 
+  /** Removes the chart (its clip or codec is gone). */
+  clear(): void {
+    this.chart?.destroy();
+    this.chart = undefined;
+    this.container.replaceChildren();
+  }
+
   resize(): void {
     if (this.chart) this.chart.setSize({ width: Math.max(this.container.clientWidth, 280), height: 220 });
   }

@@ -5,12 +5,12 @@
  * fate and each segment's error, and the figures say what rate arrived in time.
  */
 import { StaleRequestError, type CodecClient } from '../codec/codec-client.ts';
-import type { SkeletonMotion, StreamAnswer } from '../codec/codec-protocol.ts';
+import type { StreamAnswer } from '../codec/codec-protocol.ts';
 import { ComparisonView } from '../viewer/comparison-view.ts';
-import type { RiggedMotion } from '../viewer/motion-animation.ts';
 import { formatCm, formatKbps } from './figures.ts';
 import { countByStatus, type LinkSettings, type SenderMode } from './link-simulation.ts';
 import type { PlaygroundElements } from './page-elements.ts';
+import { asRigged, type Panel, type PlaygroundClip } from './panel.ts';
 import { ChartSlot } from './rd-plots.ts';
 import { showStreamTimeline } from './stream-timeline-plot.ts';
 
@@ -19,21 +19,14 @@ const HEAT_MAX_CM = 10;
 /** A cut packet smaller than this is not sent: too few bytes for the segment's header. */
 const MIN_CUT_BYTES = 48;
 
-export interface StreamClip {
-  key: string;
-  motion: RiggedMotion;
-  fps: number;
-}
-
-export class StreamingPanel {
+export class StreamingPanel implements Panel {
   private view: ComparisonView | undefined;
-  private clip: StreamClip | undefined;
+  private clip: PlaygroundClip | undefined;
   private readonly chart: ChartSlot;
 
   constructor(
     private readonly ui: PlaygroundElements['streaming'],
     private readonly client: CodecClient,
-    private readonly toRigged: (motion: SkeletonMotion) => RiggedMotion,
     private readonly showError: (error: unknown) => void,
   ) {
     this.chart = new ChartSlot(ui.plot);
@@ -46,13 +39,20 @@ export class StreamingPanel {
     ui.section.addEventListener('toggle', () => {
       if (!ui.section.open) this.stop();
     });
-    window.addEventListener('resize', () => this.chart.resize());
   }
 
   /** The clip to stream. */
-  setClip(clip: StreamClip | undefined): void {
+  setClip(clip: PlaygroundClip | undefined): void {
     this.clip = clip;
     this.ui.start.disabled = clip === undefined;
+    this.stop();
+  }
+
+  resize(): void {
+    this.chart.resize();
+  }
+
+  dispose(): void {
     this.stop();
   }
 
@@ -99,7 +99,7 @@ export class StreamingPanel {
       .call({ kind: 'stream', clipKey: clip.key, sourceKbps, window, link: this.link() }, 'stream')
       .then((answer) => {
         if (view !== this.view || clip !== this.clip) return;
-        void view.replaceDecoded(this.toRigged(answer.played));
+        void view.replaceDecoded(asRigged(answer.played));
         this.showSummary(answer);
         const playhead = showStreamTimeline(this.chart, answer.segments, clip.fps);
         view.onRender = (frame) => playhead.show((frame + 0.5) / clip.fps);

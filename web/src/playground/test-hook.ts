@@ -4,7 +4,8 @@
  * and the benchmark check frame-exact sync and latency without timing pixels.
  */
 import type { ComparisonView } from '../viewer/comparison-view.ts';
-import type { LatencyMeter, LatencySummary } from './latency-meter.ts';
+import type { KnobSession } from './knob-session.ts';
+import type { LatencySummary } from './latency-meter.ts';
 
 export interface CharacterFrameState {
   role: 'original' | 'decoded';
@@ -31,13 +32,13 @@ declare global {
   }
 }
 
-export function exposeTestHook(view: ComparisonView, latency: LatencyMeter, roundTrip: LatencyMeter, exactLatency: LatencyMeter): void {
+export function exposeTestHook(view: ComparisonView, session: Pick<KnobSession, 'latency' | 'roundTrip' | 'exactLatency'>): void {
   if (!import.meta.env.DEV) return;
   window.__playground = {
     clockFrame: () => view.currentFrame(),
-    latency: () => latency.summary(),
-    roundTrip: () => roundTrip.summary(),
-    exactLatency: () => exactLatency.summary(),
+    latency: () => session.latency.summary(),
+    roundTrip: () => session.roundTrip.summary(),
+    exactLatency: () => session.exactLatency.summary(),
     characters: () =>
       (['original', 'decoded'] as const).flatMap((role) => {
         const character = view[role];

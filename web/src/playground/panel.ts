@@ -1,0 +1,33 @@
+/**
+ * What every playground panel receives: the clip on screen. The page keeps a list of panels
+ * and tells each one the same three things — a new clip, a new size, the end — so adding a
+ * panel is one entry in that list, not new wiring.
+ */
+import type { BlendTransition, SkeletonMotion } from '../codec/codec-protocol.ts';
+import type { RiggedMotion } from '../viewer/motion-animation.ts';
+
+/** The clip on screen: loaded in the worker under `key`, with the bone data the viewers need. */
+export interface PlaygroundClip {
+  key: string;
+  name: string;
+  /** The ASF an AMC clip is read with (clips sharing it share a skeleton); none for BVH. */
+  skeleton?: string;
+  fps: number;
+  motion: RiggedMotion;
+  /** Set when the clip is a join of clips (blend-panel.ts) rather than a pick. */
+  join?: { transition: BlendTransition; summary: string };
+}
+
+export interface Panel {
+  /** The clip on screen changed (`undefined`: none); what the panel showed of the last one goes. */
+  setClip(clip: PlaygroundClip | undefined): void;
+  /** The window changed size: charts and canvases follow. */
+  resize(): void;
+  dispose(): void;
+}
+
+/** A motion the worker sent with bone data (every request the playground makes asks for it). */
+export function asRigged(motion: SkeletonMotion): RiggedMotion {
+  if (motion.rig === undefined) throw new Error('the codec worker sent a motion without bone data');
+  return { ...motion, rig: motion.rig };
+}
