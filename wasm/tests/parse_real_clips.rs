@@ -6,7 +6,7 @@
 mod common;
 
 use common::{all_shared_clips, data_dir, load_shared_clip};
-use mocap_codec::model::{Clip, Kinematics, Skeleton};
+use mocap_codec::model::{body_parts, BodyPart, Clip, Kinematics, Skeleton};
 use mocap_codec::parse::{
     load_clip, parse_amc, parse_asf, parse_bvh, write_amc, write_asf, write_bvh, LoadOptions,
 };
@@ -156,6 +156,55 @@ fn bone_lengths_are_constant_on_every_frame_of_every_clip() {
             }
         }
         println!("{rel}: worst relative bone-length change {worst:.2e}");
+    }
+}
+
+/// The geometric lower body the `primitives` codec used before the shared classification:
+/// the root and every chain under a child of the root whose rest pose lies, on average, below
+/// the root. Stated here independently of `model::body_parts`.
+fn below_the_root(skeleton: &Skeleton) -> Vec<bool> {
+    let rest = skeleton.rest_positions();
+    let n = skeleton.joints.len();
+    let mut top: Vec<Option<usize>> = vec![None; n];
+    for (j, joint) in skeleton.joints.iter().enumerate() {
+        top[j] = match joint.parent {
+            None => None,
+            Some(p) if skeleton.joints[p].parent.is_none() => Some(j),
+            Some(p) => top[p],
+        };
+    }
+    (0..n)
+        .map(|j| match top[j] {
+            None => true,
+            Some(t) => {
+                let members: Vec<usize> = (0..n).filter(|&m| top[m] == Some(t)).collect();
+                let mean = members.iter().map(|&m| rest[m][1]).sum::<f64>() / members.len() as f64;
+                mean < rest[skeleton.joints[t].parent.unwrap()][1]
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn body_parts_by_name_agree_with_the_geometry_on_every_clip() {
+    for rel in all_shared_clips() {
+        let skeleton = load_shared_clip(&rel).skeleton;
+        let parts = body_parts(&skeleton);
+        let by_name: Vec<bool> = parts
+            .iter()
+            .zip(&skeleton.joints)
+            .map(|(&part, joint)| joint.parent.is_none() || part == BodyPart::Legs)
+            .collect();
+        assert_eq!(by_name, below_the_root(&skeleton), "{rel}: legs by name ≠ legs by geometry");
+        // Names place every chain top, so the geometry fallback is never what decides here.
+        for joint in &skeleton.joints {
+            let chain_top = joint.parent.is_some_and(|p| skeleton.joints[p].parent.is_none());
+            let named = mocap_codec::model::body_parts::part_from_name(&joint.name).is_some();
+            assert!(!chain_top || named, "{rel}: chain top {} has no body-part name", joint.name);
+        }
+        let legs = parts.iter().filter(|&&p| p == BodyPart::Legs).count();
+        let expected = if rel.contains("daz") { 10 } else { 12 };
+        assert_eq!(legs, expected, "{rel}: leg joints (end sites included)");
     }
 }
 

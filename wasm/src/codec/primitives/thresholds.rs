@@ -5,8 +5,9 @@
 //! - **Inputs**: the skeleton, its rotating joints ([`RotatingJoint::all`]) and three settings
 //!   ([`super::settings`]): `et` = E_l in radians, `upper_ratio` (E_u = `upper_ratio` · E_l,
 //!   thesis: 2) and `limb_scaling` (ours; 1 = off).
-//! - **Lower body** ([`lower_body`]): the root and the leg chains get E_l, every other joint
-//!   E_u — the thesis's two thresholds.
+//! - **Lower body** ([`lower_body`]): the root and the joints the shared body-part
+//!   classification ([`crate::model::body_parts`]: by name, with geometry for unnamed chain
+//!   tops) calls legs get E_l, every other joint E_u — the thesis's two thresholds.
 //! - **Limb scaling** ([`joint_thresholds`]): with `limb_scaling` > 1 a joint's threshold grows
 //!   by R / reach, capped at `limb_scaling`, where reach is the limb the joint moves
 //!   ([`Skeleton::limb_lengths`]) and R the longest such limb of its body part. It never
@@ -21,34 +22,16 @@
 //!   afterwards (`tests/primitives_real_clips.rs` checks it).
 
 use super::quaternion_motion::RotatingJoint;
-use crate::model::Skeleton;
+use crate::model::{body_parts, BodyPart, Skeleton};
 
-/// Which joints are lower body: the root and every joint under a child of the root whose
-/// rest pose lies, on average, below the root (the leg chains); the rest is upper body.
+/// Which joints are lower body: the root and the legs of the body-part classification every
+/// codec shares ([`crate::model::body_parts`]); the rest (torso, arms, head) is upper body.
 pub fn lower_body(skeleton: &Skeleton) -> Vec<bool> {
-    let rest = skeleton.rest_positions();
-    let mut lower = vec![false; skeleton.joints.len()];
-    let mut chain = vec![None; skeleton.joints.len()];
-    for (j, joint) in skeleton.joints.iter().enumerate() {
-        chain[j] = match joint.parent {
-            None => None,
-            Some(p) if skeleton.joints[p].parent.is_none() => Some(j),
-            Some(p) => chain[p],
-        };
-    }
-    let roots: Vec<usize> =
-        (0..skeleton.joints.len()).filter(|&j| skeleton.joints[j].parent.is_none()).collect();
-    for top in (0..skeleton.joints.len()).filter(|&j| chain[j] == Some(j)) {
-        let members: Vec<usize> =
-            (0..skeleton.joints.len()).filter(|&j| chain[j] == Some(top)).collect();
-        let root_y = skeleton.joints[top].parent.map_or(0.0, |p| rest[p][1]);
-        let mean_y = members.iter().map(|&m| rest[m][1]).sum::<f64>() / members.len() as f64;
-        if mean_y < root_y {
-            members.iter().for_each(|&m| lower[m] = true);
-        }
-    }
-    roots.iter().for_each(|&r| lower[r] = true);
-    lower
+    body_parts(skeleton)
+        .iter()
+        .zip(&skeleton.joints)
+        .map(|(&part, joint)| joint.parent.is_none() || part == BodyPart::Legs)
+        .collect()
 }
 
 /// Each rotating joint's threshold: E_l = `et` for the lower body, E_u = `upper_ratio` · `et`

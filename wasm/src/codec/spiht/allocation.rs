@@ -17,7 +17,7 @@
 //!
 //! Root and translation channels have body part torso, depth 0 and bone factor 1.
 
-use super::body_parts::{BodyPart, Chains};
+use super::chains::{BodyPart, Chains};
 use crate::error::{Error, Result};
 use crate::model::Skeleton;
 

@@ -16,7 +16,7 @@
 
 pub mod allocation;
 pub mod bits;
-pub mod body_parts;
+pub mod chains;
 pub mod boost;
 pub mod budget;
 pub mod feedback;

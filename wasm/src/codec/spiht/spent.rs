@@ -10,7 +10,7 @@
 //! rest). The container around the payloads (header, skeleton, index, CRCs) is reported apart.
 
 use super::allocation::ChannelFactors;
-use super::body_parts::Chains;
+use super::chains::Chains;
 use super::layout::Layout;
 use super::segment::decode_segment_tallied;
 use super::set_partitioning::BitTally;
