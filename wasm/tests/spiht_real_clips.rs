@@ -5,8 +5,8 @@
 mod common;
 
 use mocap_codec::bitstream::container::read_container;
-use mocap_codec::codec::spiht::chains::{BodyPart, Chains};
 use mocap_codec::codec::spiht::budget::{segment_budgets, RateTarget};
+use mocap_codec::codec::spiht::chains::{BodyPart, Chains};
 use mocap_codec::codec::spiht::truncate::truncate_stream;
 use mocap_codec::codec::{codec_by_name, stream, Resources};
 use mocap_codec::eval::{compare, evaluate, EvalReport, Totals};

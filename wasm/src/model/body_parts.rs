@@ -171,13 +171,13 @@ mod tests {
     fn names_win_then_geometry_places_unnamed_chain_tops_and_children_inherit() {
         let s = skeleton(&[
             ("root", None, [0.0; 3]),
-            ("bone_a", Some(0), [10.0, -5.0, 0.0]),  // unnamed, below the root: legs
-            ("bone_b", Some(1), [0.0, -40.0, 0.0]),  // unnamed: inherits legs
-            ("bone_c", Some(0), [0.0, 10.0, 0.0]),   // unnamed, above the root: torso
+            ("bone_a", Some(0), [10.0, -5.0, 0.0]), // unnamed, below the root: legs
+            ("bone_b", Some(1), [0.0, -40.0, 0.0]), // unnamed: inherits legs
+            ("bone_c", Some(0), [0.0, 10.0, 0.0]),  // unnamed, above the root: torso
             ("LeftArm", Some(3), [20.0, 30.0, 0.0]), // named: arms
-            ("bone_d", Some(4), [20.0, 0.0, 0.0]),   // unnamed: inherits arms
-            ("Neck", Some(3), [0.0, 40.0, 0.0]),     // named: head
-            ("lfemur", Some(0), [0.0, 50.0, 0.0]),   // named wins over geometry: legs
+            ("bone_d", Some(4), [20.0, 0.0, 0.0]),  // unnamed: inherits arms
+            ("Neck", Some(3), [0.0, 40.0, 0.0]),    // named: head
+            ("lfemur", Some(0), [0.0, 50.0, 0.0]),  // named wins over geometry: legs
         ]);
         use BodyPart::*;
         assert_eq!(body_parts(&s), [Torso, Legs, Legs, Torso, Arms, Arms, Head, Legs]);

@@ -66,4 +66,3 @@ pub fn joint_thresholds(
         })
         .collect()
 }
-

@@ -16,9 +16,9 @@
 
 pub mod allocation;
 pub mod bits;
-pub mod chains;
 pub mod boost;
 pub mod budget;
+pub mod chains;
 pub mod feedback;
 pub mod layout;
 pub mod segment;
