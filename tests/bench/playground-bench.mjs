@@ -14,6 +14,10 @@
  * same way: `picturesAreWindowPreviews` and its window lengths say so.
  * The browser's frame interval (`renderFrameIntervalMs`, SwiftShader on the CPU here) bounds
  * every latency from below: a picture waits for the next frame and then renders in it.
+ * `pictureFloorMedianMs` measures that floor: the viewer handed the motion it already shows
+ * (no codec work, no worker) until the render showing it ends. Per codec,
+ * `pageAfterAnswerMs` is the slider-to-picture median less the worker round trip's: the
+ * page's share (bone data into tracks, the wait for the frame, the render).
  * `primitives` gets the thesis database (02_02 + 61_04) built by the release CLI and loaded
  * through the page's database file input.
  *
@@ -194,6 +198,11 @@ async function main() {
           requestAnimationFrame(tick);
         }),
     );
+    const pictureFloorMs = await page.evaluate(async () => {
+      const samples = [];
+      for (let i = 0; i < 15; i++) samples.push(await window.__playground.pictureFloorMs());
+      return samples.sort((a, b) => a - b)[7];
+    });
     const codecs = await page.getByTestId('codec-select').locator('option').allTextContents();
     const results = {};
     for (const codec of codecs) {
@@ -266,6 +275,7 @@ async function main() {
         sliderToPictureMedianMs: round(run.single.medianMs),
         sliderToPictureMaxMs: round(run.single.maxMs),
         workerRoundTripMedianMs: round(run.workerRoundTrip.medianMs),
+        pageAfterAnswerMs: round(run.single.medianMs - run.workerRoundTrip.medianMs),
         dragLastPictureMs: round(run.dragLastMs),
         nodeEncodeDecodeMedianMs: round(baselineMs),
         ratioToNodeEncodeDecode: round(run.single.medianMs / baselineMs),
@@ -285,6 +295,7 @@ async function main() {
           clip: { frames: TARGET_FRAMES, builtFrom: `asf-amc/01/01_04.amc (${sourceFrames} frames, repeated from the start)`, fps: FPS },
           browser: `Debian chromium ${browser.version()} headless, SwiftShader WebGL`,
           renderFrameIntervalMs: round(frameIntervalMs),
+          pictureFloorMedianMs: round(pictureFloorMs),
           latency: results,
           decodeThroughput: throughput,
           crowdView,

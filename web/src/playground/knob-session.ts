@@ -6,7 +6,8 @@
  * checks stood. Clip work (reading, joining) gives way only to a later clip move: moving the
  * knob while a clip loads codes the new clip with the new knob value.
  *
- * Per knob position: `decode` (the picture) then `measure` (its figures, no second encode).
+ * Per knob position: `decode` (the picture), then, once it is drawn, `measure` (its figures,
+ * no second encode).
  * The worker may answer with an approximation — a `spiht` cut of one encode, or a window
  * preview of a codec too slow to encode the whole clip (window-preview.ts) — and the direct
  * encode follows once the knob has rested `REST_BEFORE_DIRECT_ENCODE_MS`.
@@ -192,17 +193,18 @@ export class KnobSession {
     const answer = await this.unlessStale(this.events.track(`Encoding with ${codec.name}…`, this.client.call(request, 'preview')), wanted);
     if (answer === undefined) return;
     const { decoded, stream, cut, window } = answer;
-    // The figures of the picture on screen: the worker measures the stream it just decoded.
-    // A window preview has only the window's (in its answer); the whole clip's wait for the direct encode.
-    const figures =
-      window === undefined ? this.client.call({ kind: 'measure', clipKey: clip.key, codec: codec.name, params, ofPicture: true }, 'report') : undefined;
-    figures?.catch(() => undefined); // awaited below unless the picture is already stale
     const codecMs = performance.now() - started;
     if (inputAt !== undefined) this.roundTrip.record(codecMs);
     const shownAt = await this.events.picture(asRigged(decoded));
     if (inputAt !== undefined) this.latency.record(shownAt - inputAt);
     this.events.latency(this.latency.summary());
     if (!wanted()) return;
+    // The figures of the picture on screen: the worker measures the stream it just decoded.
+    // Asked only once the picture is drawn: on a machine with few cores, measuring while the
+    // picture renders slowed it by about one frame (bench:playground, pageAfterAnswerMs).
+    // A window preview has only the window's (in its answer); the whole clip's wait for the direct encode.
+    const figures =
+      window === undefined ? this.client.call({ kind: 'measure', clipKey: clip.key, codec: codec.name, params, ofPicture: true }, 'report') : undefined;
     const describe = `${describeClip(clip)} · ${codec.name} ${codec.knob}=${knobValue}`;
     const approximation = cut ? 'cut of one encode' : window ? `preview of frames ${window.firstFrame}–${window.firstFrame + window.frameCount - 1}` : undefined;
     if (approximation === undefined) {

@@ -105,6 +105,7 @@ export function startPlayground(root: Document): void {
       ui.clipSelect.append(group);
     }
     ui.clipSelect.value = clip.key;
+    status.clearError();
     view.setMotions(clip.motion, clip.motion, clip.fps);
     timeline.reset();
     for (const panel of panels) panel.setClip(clip);

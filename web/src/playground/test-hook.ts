@@ -24,6 +24,11 @@ export interface PlaygroundTestHook {
   roundTrip(): LatencySummary | undefined;
   /** Slider → the direct encode's picture, for knob positions first shown as a cut (spiht). */
   exactLatency(): LatencySummary | undefined;
+  /**
+   * The floor under every latency sample: ms from handing the viewer a decoded motion (the one
+   * it shows, so no codec work at all) to the end of the first render showing it.
+   */
+  pictureFloorMs(): Promise<number>;
 }
 
 declare global {
@@ -39,6 +44,12 @@ export function exposeTestHook(view: ComparisonView, session: Pick<KnobSession, 
     latency: () => session.latency.summary(),
     roundTrip: () => session.roundTrip.summary(),
     exactLatency: () => session.exactLatency.summary(),
+    pictureFloorMs: async () => {
+      const motion = view.decoded?.currentMotion;
+      if (motion === undefined) return Number.NaN;
+      const started = performance.now();
+      return (await view.replaceDecoded(motion)) - started;
+    },
     characters: () =>
       (['original', 'decoded'] as const).flatMap((role) => {
         const character = view[role];
