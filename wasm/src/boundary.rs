@@ -44,6 +44,12 @@ pub struct ClipSummary {
     /// Centimetres per skeleton length unit.
     pub unit_cm: f64,
     pub angle_unit: String,
+    /// The skeleton's rest height in cm: vertical extent of the rest-pose joint positions
+    /// (lowest foot joint to the head's top) × `unit_cm` ([`crate::model::Skeleton::rest_height_cm`]).
+    pub rest_height_cm: f64,
+    /// Set when `rest_height_cm` is implausible for a human (below 50 or above 300 cm): the
+    /// length unit is probably wrong, and the text says what to pass (`--unit-cm`).
+    pub unit_warning: Option<String>,
 }
 
 impl ClipSummary {
@@ -60,6 +66,8 @@ impl ClipSummary {
             duration_s: clip.motion.duration_seconds(),
             unit_cm: skeleton.unit_cm,
             angle_unit: format!("{:?}", skeleton.angle_unit),
+            rest_height_cm: skeleton.rest_height_cm(),
+            unit_warning: skeleton.unit_warning(),
         }
     }
 }

@@ -208,6 +208,21 @@ fn body_parts_by_name_agree_with_the_geometry_on_every_clip() {
     }
 }
 
+#[test]
+fn every_clip_has_a_human_rest_height_with_its_metadata_unit() {
+    for rel in all_shared_clips() {
+        let skeleton = load_shared_clip(&rel).skeleton;
+        let height = skeleton.rest_height_cm();
+        assert!((120.0..200.0).contains(&height), "{rel}: rest height {height} cm");
+        assert_eq!(skeleton.unit_warning(), None, "{rel}");
+    }
+    // Without its metadata unit (1 unit = 128 cm) the DAZ-scaled file reads as 1.2 cm tall.
+    let path = data_dir().join("bvh/61_04_daz_scaled.bvh");
+    let unitless = load_clip(&path, &LoadOptions::default()).unwrap().skeleton;
+    assert!((unitless.rest_height_cm() - 1.193).abs() < 1e-3, "{}", unitless.rest_height_cm());
+    assert!(unitless.unit_warning().is_some_and(|w| w.contains("--unit-cm")));
+}
+
 fn assert_same_skeleton(a: &Skeleton, b: &Skeleton, offset_tolerance: f64) {
     assert_eq!(a.joints.len(), b.joints.len());
     for (x, y) in a.joints.iter().zip(&b.joints) {

@@ -39,6 +39,11 @@ pub struct EvalReport {
     pub encode_us_per_frame: f64,
     pub decode_us_per_frame: f64,
     pub per_joint: Vec<JointError>,
+    /// The original's rest height in cm, as in [`crate::boundary::ClipSummary`].
+    pub rest_height_cm: f64,
+    /// Set when that height is implausible for a human (below 50 or above 300 cm): a wrong
+    /// length unit scales every cm figure above; the text says what to pass (`--unit-cm`).
+    pub unit_warning: Option<String>,
 }
 
 /// A report together with what was measured.
@@ -112,6 +117,8 @@ impl EvalReport {
             encode_us_per_frame: per_frame(timings.encode_us),
             decode_us_per_frame: per_frame(timings.decode_us),
             per_joint: errors.per_joint,
+            rest_height_cm: clip.skeleton.rest_height_cm(),
+            unit_warning: clip.skeleton.unit_warning(),
         })
     }
 }

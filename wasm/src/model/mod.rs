@@ -11,4 +11,6 @@ pub use body_parts::{body_parts, BodyPart};
 pub use kinematics::{Kinematics, Pose};
 pub use motion::{Clip, Motion};
 pub use rotation::{Axis, EulerOrder, Quat};
-pub use skeleton::{AngleUnit, ChannelKind, ChannelRef, Joint, Skeleton, SourceFormat};
+pub use skeleton::{
+    AngleUnit, ChannelKind, ChannelRef, Joint, Skeleton, SourceFormat, HUMAN_REST_HEIGHT_CM,
+};

@@ -93,6 +93,12 @@ pub enum SourceFormat {
     Bvh,
 }
 
+/// Rest heights ([`Skeleton::rest_height_cm`]) a human skeleton can have, in cm: outside
+/// them the length unit is almost certainly wrong ([`Skeleton::unit_warning`]). Wide on
+/// purpose — a child, a crouching rest pose or a tall performer must not trip it; a metres
+/// file read as cm (≈ 1.7) or a cm file read as metres (≈ 17 000) always does.
+pub const HUMAN_REST_HEIGHT_CM: (f64, f64) = (50.0, 300.0);
+
 /// A skeleton: joints in parent-before-child order plus unit information.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Skeleton {
@@ -182,8 +188,81 @@ impl Skeleton {
         lengths
     }
 
+    /// Rest height in cm: the vertical (Y, up in every format we read) extent of the rest-pose
+    /// joint positions, end sites included — from the lowest foot or toe joint to the head's
+    /// top (its end site, where the file has one) — times [`Self::unit_cm`]. It is the
+    /// skeleton's standing height for the usual standing or T rest pose, a little under the
+    /// performer's (a head end site stops short of the crown). 0 for an empty skeleton.
+    pub fn rest_height_cm(&self) -> f64 {
+        let rest = self.rest_positions();
+        let (low, high) = rest.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), p| {
+            (low.min(p[1]), high.max(p[1]))
+        });
+        if rest.is_empty() {
+            0.0
+        } else {
+            (high - low) * self.unit_cm
+        }
+    }
+
+    /// A warning when [`Self::rest_height_cm`] is implausible for a human (outside
+    /// [`HUMAN_REST_HEIGHT_CM`]), which almost always means a wrong length unit: a BVH in
+    /// metres or in DAZ's scaled units read as the default centimetres. It names what to pass.
+    pub fn unit_warning(&self) -> Option<String> {
+        let height = self.rest_height_cm();
+        let (low, high) = HUMAN_REST_HEIGHT_CM;
+        if (low..=high).contains(&height) {
+            return None;
+        }
+        let fix = match self.source {
+            SourceFormat::Bvh => format!(
+                "the file's length unit is probably not {} cm: pass --unit-cm with the centimetres per file unit (e.g. --unit-cm 100 for metres, 2.54 for inches)",
+                self.unit_cm
+            ),
+            SourceFormat::AsfAmc => format!(
+                "check the ASF's `:units length`, which makes one unit {} cm (--unit-cm applies to BVH only)",
+                self.unit_cm
+            ),
+        };
+        Some(format!(
+            "rest height {height:.3} cm is implausible for a human (expected {low}–{high} cm); {fix}"
+        ))
+    }
+
     /// Index of a joint by name.
     pub fn joint_index(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::parse::parse_bvh;
+
+    const METRES: &str = include_str!("../../tests/fixtures/units/standing-1.7m-in-metres.bvh");
+
+    #[test]
+    fn rest_height_is_the_vertical_extent_of_the_rest_pose_in_cm() {
+        // Foot end sites at 0, head end site at 1.70 file units.
+        let metres = parse_bvh("metres.bvh", METRES, 1.0).unwrap().skeleton;
+        assert!((metres.rest_height_cm() - 1.7).abs() < 1e-9, "{}", metres.rest_height_cm());
+        let read_right = parse_bvh("metres.bvh", METRES, 100.0).unwrap().skeleton;
+        assert!((read_right.rest_height_cm() - 170.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn an_implausible_rest_height_warns_and_names_the_flag() {
+        let skeleton = |unit_cm| parse_bvh("metres.bvh", METRES, unit_cm).unwrap().skeleton;
+        let warning = skeleton(1.0).unit_warning().expect("1.7 cm warns");
+        assert!(warning.contains("rest height 1.700 cm"), "{warning}");
+        assert!(warning.contains("--unit-cm 100"), "{warning}");
+        assert_eq!(skeleton(100.0).unit_warning(), None);
+        // The bounds: 50 cm and 300 cm are still human, just outside is not.
+        assert_eq!(skeleton(50.0 / 1.7).unit_warning(), None);
+        assert_eq!(skeleton(300.0 / 1.7 - 1e-9).unit_warning(), None);
+        assert!(skeleton(49.0 / 1.7).unit_warning().is_some());
+        assert!(skeleton(301.0 / 1.7).unit_warning().is_some());
+        // A centimetre file read as metres.
+        assert!(skeleton(10_000.0).unit_warning().unwrap().contains("implausible"));
     }
 }

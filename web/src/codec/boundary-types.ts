@@ -13,7 +13,17 @@ source: string, joints: number, end_sites: number, channels: number, frames: num
 /**
  * Centimetres per skeleton length unit.
  */
-unit_cm: number, angle_unit: string, };
+unit_cm: number, angle_unit: string, 
+/**
+ * The skeleton's rest height in cm: vertical extent of the rest-pose joint positions
+ * (lowest foot joint to the head's top) × `unit_cm` ([`crate::model::Skeleton::rest_height_cm`]).
+ */
+rest_height_cm: number, 
+/**
+ * Set when `rest_height_cm` is implausible for a human (below 50 or above 300 cm): the
+ * length unit is probably wrong, and the text says what to pass (`--unit-cm`).
+ */
+unit_warning: string | null, };
 
 export type DatabaseSummary = { 
 /**
@@ -76,7 +86,16 @@ export type EvalReport = { clip: string, codec: string, params: Params, frames: 
 /**
  * Single-run wall-clock timings (criterion benchmarks give the careful figures).
  */
-encode_us_per_frame: number, decode_us_per_frame: number, per_joint: Array<JointError>, };
+encode_us_per_frame: number, decode_us_per_frame: number, per_joint: Array<JointError>, 
+/**
+ * The original's rest height in cm, as in [`crate::boundary::ClipSummary`].
+ */
+rest_height_cm: number, 
+/**
+ * Set when that height is implausible for a human (below 50 or above 300 cm): a wrong
+ * length unit scales every cm figure above; the text says what to pass (`--unit-cm`).
+ */
+unit_warning: string | null, };
 
 export type Transition = { 
 /**

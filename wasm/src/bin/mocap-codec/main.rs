@@ -177,6 +177,11 @@ fn run(cli: Cli) -> Result<()> {
             }
             if !json {
                 print_eval_table(&reports);
+                for report in &reports {
+                    if let Some(warning) = &report.unit_warning {
+                        eprintln!("mocap-codec: warning: {}: {warning}", report.clip);
+                    }
+                }
                 if let Some(database) = &resources.primitive_database {
                     db::print_cr_with_database(&reports, database.file_bytes);
                 }
@@ -232,7 +237,10 @@ fn info(input: &Path, options: &InputOptions, json: bool) -> Result<()> {
         println!("{}", to_json("clip summary", &summary)?);
     } else if let Ok(serde_json::Value::Object(object)) = serde_json::to_value(&summary) {
         for (key, value) in object {
-            println!("{key:>10}: {value}");
+            // An absent warning is left out rather than printed as `null`.
+            if !value.is_null() {
+                println!("{key:>14}: {value}");
+            }
         }
     }
     Ok(())
