@@ -2,7 +2,7 @@
  * A loaded clip and everything the worker derived from it, in one object, so dropping a clip
  * cannot forget a cache: replacing or releasing it frees the session with one `free()`.
  */
-import type { CodecParams, EvaluationReport, WasmClip, CodecModule } from '../wasm-codec.ts';
+import type { CodecModule, CodecParams, EvaluationReport, WasmClip } from '../wasm-codec.ts';
 import { DecodedFigures } from '../decoded-figures.ts';
 import { EmbeddedCuts } from '../embedded-cuts.ts';
 import { WindowPreviews, type FrameWindow } from '../window-preview.ts';
@@ -10,8 +10,8 @@ import { WindowPreviews, type FrameWindow } from '../window-preview.ts';
 /** The views that encode the clip once and reuse that stream while their settings stay. */
 export type SourcePurpose = 'crowd' | 'streaming';
 
-/** What a `decode` measured of its picture, so a `measure` of it need not encode again. */
-export interface PictureTimings {
+/** A `decode`'s parameters, stream and timings, so a `measure` of its picture need not encode again. */
+export interface DecodedPicture {
   params: CodecParams;
   stream: Uint8Array;
   encodeMs: number;
@@ -66,7 +66,7 @@ export class ClipSession {
    * Keeps `clip` (the session now owns it) as the newest whole-clip decode; with `picture`, its
    * figures can be reported later without an encode, otherwise older figures are dropped.
    */
-  keepDecoded(codec: string, clip: WasmClip, picture?: PictureTimings): void {
+  keepDecoded(codec: string, clip: WasmClip, picture?: DecodedPicture): void {
     this.decoded?.clip.free();
     this.decoded = { clip, codec };
     if (picture === undefined) this.pictures.release(this.key);
