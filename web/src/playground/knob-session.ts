@@ -68,6 +68,8 @@ export class KnobSession {
   private codec: CodecDescription | undefined;
   private params: CodecParams | undefined;
   private directEncodeTimer: ReturnType<typeof setTimeout> | undefined;
+  /** The newest pick's key until a clip shows: a superseded read of that same clip must not release it. */
+  private newestPick: string | undefined;
 
   constructor(
     private readonly client: CodecClient,
@@ -97,6 +99,7 @@ export class KnobSession {
   async open(pick: LibraryClip): Promise<void> {
     const at = this.move(true);
     const wanted = () => this.clipStillWanted(at);
+    this.newestPick = pick.key;
     this.events.status(`Reading ${pick.label}…`);
     try {
       const source = await this.unlessStale(this.events.track(`Reading ${pick.label}…`, pick.load()), wanted);
@@ -104,7 +107,7 @@ export class KnobSession {
       const loadClip = this.client.call({ kind: 'loadClip', clipKey: pick.key, source, rig: true }, 'load');
       const motion = await this.unlessStale(this.events.track(`Parsing ${pick.label}…`, loadClip), wanted);
       if (motion === undefined) {
-        if (pick.key !== this.current?.key) void this.client.call({ kind: 'releaseClip', clipKey: pick.key });
+        if (pick.key !== this.current?.key && pick.key !== this.newestPick) void this.client.call({ kind: 'releaseClip', clipKey: pick.key });
         return;
       }
       await this.show({ key: pick.key, name: motion.info.clip, skeleton: pick.skeleton, fps: pick.fps ?? motion.frameRate, motion: asRigged(motion) });
@@ -165,6 +168,7 @@ export class KnobSession {
 
   private async show(next: PlaygroundClip): Promise<void> {
     const at = this.move(true);
+    this.newestPick = undefined;
     const previous = this.current;
     if (previous !== undefined && previous.key !== next.key) void this.client.call({ kind: 'releaseClip', clipKey: previous.key });
     this.current = next;
