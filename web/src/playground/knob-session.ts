@@ -101,16 +101,12 @@ export class KnobSession {
     const wanted = () => this.clipStillWanted(at);
     this.newestPick = pick.key;
     this.events.status(`Reading ${pick.label}…`);
+    let motion;
     try {
       const source = await this.unlessStale(this.events.track(`Reading ${pick.label}…`, pick.load()), wanted);
       if (source === undefined) return;
       const loadClip = this.client.call({ kind: 'loadClip', clipKey: pick.key, source, rig: true }, 'load');
-      const motion = await this.unlessStale(this.events.track(`Parsing ${pick.label}…`, loadClip), wanted);
-      if (motion === undefined) {
-        if (pick.key !== this.current?.key && pick.key !== this.newestPick) void this.client.call({ kind: 'releaseClip', clipKey: pick.key });
-        return;
-      }
-      await this.show({ key: pick.key, name: motion.info.clip, skeleton: pick.skeleton, fps: pick.fps ?? motion.frameRate, motion: asRigged(motion) });
+      motion = await this.unlessStale(this.events.track(`Parsing ${pick.label}…`, loadClip), wanted);
     } catch (error) {
       if (!wanted()) return;
       // The previous clip stays on screen; the message says what was wrong.
@@ -118,6 +114,11 @@ export class KnobSession {
       this.events.status(still ? `Could not open ${pick.label}; still showing ${still.name}.` : `Could not open ${pick.label}. No clip open.`);
       throw new Error(`Could not open ${pick.label}: ${error instanceof Error ? error.message : String(error)}`);
     }
+    if (motion === undefined) {
+      if (pick.key !== this.current?.key && pick.key !== this.newestPick) void this.client.call({ kind: 'releaseClip', clipKey: pick.key });
+      return;
+    }
+    await this.show({ key: pick.key, name: motion.info.clip, skeleton: pick.skeleton, fps: pick.fps ?? motion.frameRate, motion: asRigged(motion) });
   }
 
   /** Puts a clip the worker holds (a join) on screen unless a clip move came after generation `at`. */
