@@ -1,9 +1,13 @@
 //! Codecs on the real shared CMU clips: exactness of `lossless`, the rate–distortion
-//! behaviour of `wavelet` (thesis ch. 3), and typed errors on damaged streams.
+//! behaviour of `wavelet` (thesis ch. 3), and the contract every registered codec meets
+//! (round trip, typed errors on damaged streams).
 
 mod common;
 
-use mocap_codec::codec::{codec_by_name, stream, Resources};
+use std::sync::Arc;
+
+use mocap_codec::codec::primitives::{BuildSettings, Database};
+use mocap_codec::codec::{codec_by_name, registry, stream, Resources};
 use mocap_codec::eval::{evaluate, EvalReport, Totals};
 use mocap_codec::model::Clip;
 
@@ -120,12 +124,35 @@ fn baseline_weightings_run_and_differ() {
     }
 }
 
+/// The contract every registered codec meets, so a codec added to the registry is checked here
+/// without touching this file: at its defaults a real clip decodes to the clip's frames and
+/// channels with finite samples, and damaged or cut streams give typed errors.
 #[test]
-fn damaged_streams_give_typed_errors() {
+fn every_registered_codec_round_trips_and_refuses_damage() {
     let clip = common::load_shared_clip("asf-amc/09/09_06.amc");
-    for codec in ["wavelet", "lossless"] {
-        let bytes = stream::encode_clip(&clip, codec, &params(codec, &[]), &Resources::default())
-            .expect("encode");
-        common::assert_damage_detected(codec, &bytes);
+    let training: Vec<Clip> =
+        ["asf-amc/02/02_02.amc", "asf-amc/61/61_04.amc"].map(common::load_shared_clip).into();
+    let database = Database::build(&training, &BuildSettings::default()).expect("database builds");
+    let with_database = Resources { primitive_database: Some(Arc::new(database)) };
+    for codec in registry() {
+        let info = codec.info();
+        let resources = if info.capabilities.needs_database {
+            with_database.clone()
+        } else {
+            Resources::default()
+        };
+        let defaults = codec.params(&[]).expect("defaults are valid");
+        let bytes = stream::encode_clip(&clip, info.name, &defaults, &resources)
+            .unwrap_or_else(|e| panic!("{}: encode: {e}", info.name));
+        let decoded = stream::decode_stream(info.name, &bytes, &resources)
+            .unwrap_or_else(|e| panic!("{}: decode: {e}", info.name));
+        assert_eq!(decoded.motion.frame_count(), clip.motion.frame_count(), "{}", info.name);
+        assert_eq!(decoded.motion.channels, clip.motion.channels, "{}", info.name);
+        assert!(
+            decoded.motion.data.iter().all(|v| v.is_finite()),
+            "{}: non-finite sample",
+            info.name
+        );
+        common::assert_damage_detected_with(info.name, &bytes, &resources);
     }
 }

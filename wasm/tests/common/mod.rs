@@ -89,16 +89,21 @@ pub fn encode_with_defaults(clip: &Clip, codec: &str) -> Vec<u8> {
 /// Every sampled truncation of a stream must fail to decode, and every sampled single-byte flip
 /// must be caught with a typed error (CRC or structure), never decode or panic.
 pub fn assert_damage_detected(label: &str, bytes: &[u8]) {
+    assert_damage_detected_with(label, bytes, &Resources::default());
+}
+
+/// [`assert_damage_detected`] for a codec that decodes with `resources` (a database).
+pub fn assert_damage_detected_with(label: &str, bytes: &[u8], resources: &Resources) {
     for cut in (0..bytes.len()).step_by((bytes.len() / 97).max(1)) {
         assert!(
-            stream::decode_stream("cut", &bytes[..cut], &Resources::default()).is_err(),
+            stream::decode_stream("cut", &bytes[..cut], resources).is_err(),
             "{label}: truncated at {cut} decoded"
         );
     }
     for at in (0..bytes.len()).step_by((bytes.len() / 211).max(1)) {
         let mut damaged = bytes.to_vec();
         damaged[at] ^= 0x5A;
-        match stream::decode_stream("flipped", &damaged, &Resources::default()) {
+        match stream::decode_stream("flipped", &damaged, resources) {
             Err(
                 Error::Corrupt { .. }
                 | Error::Truncated { .. }
