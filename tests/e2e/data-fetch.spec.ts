@@ -54,7 +54,7 @@ test('no data: fetch from the page, then the playground plays a clip and the the
   await expect(offer).toHaveCount(0);
   const listed = await page.getByTestId('clip-select').locator('option').evaluateAll((options) => options.map((o) => (o as HTMLOptionElement).value).filter((v) => v !== ''));
   expect(listed.sort()).toEqual(Object.keys(table.clips).map((id) => `data:${id}`).sort());
-  await expect(page.getByTestId('status')).toContainText(`21 clips in ${path.join(cacheHome, 'mocap-perception-lab')}`);
+  await expect(page.getByTestId('status')).toContainText('21 clips in the data folder “mocap-perception-lab”');
 
   await openLibraryClip(page, 'bvh/94_01.bvh', 3602);
   const first = await page.evaluate(() => window.__playground!.clockFrame());

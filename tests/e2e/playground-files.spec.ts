@@ -35,6 +35,9 @@ test.describe('with the shared clips', () => {
     await expect(page.getByTestId('clip-select').locator('option:checked')).toHaveText('decoded-02_01 (dropped)');
     await expect(page.getByTestId('status')).toContainText('decoded-02_01: 343 frames');
     await expect(page.getByTestId('figure-cr')).toHaveText(/^\d+(\.\d+)?:1$/);
+    // The export keeps the ASF's length unit (bit-exact lengths); dropped back without a unit it
+    // reads as centimetres, and the page says so instead of showing errors 5.6× too small.
+    await expect(page.getByTestId('error-message')).toHaveText(/^Units: rest height 27\.\d+ cm is implausible/);
 
     const [glb] = await Promise.all([page.waitForEvent('download'), page.getByTestId('export-gltf').click()]);
     const glbBytes = readFileSync(await glb.path());
@@ -51,7 +54,7 @@ test.describe('with the shared clips', () => {
     expect(boneNodes.length).toBeGreaterThanOrEqual(30);
     const [stream] = await Promise.all([page.waitForEvent('download'), page.getByTestId('download-stream').click()]);
     expect(readFileSync(await stream.path()).length).toBeGreaterThan(100);
-    await expect(page.getByTestId('error-message')).toBeHidden();
+    await expect(page.getByTestId('error-message')).toHaveText(/^Units: [^\n]*$/);
     expect(errors).toEqual([]);
   });
 
@@ -74,6 +77,22 @@ test.describe('with the shared clips', () => {
     await openLibraryClip(page, 'asf-amc/02/02_01.amc', 343);
     await expect(message).toBeHidden();
     // Bad input is reported on the page, never as an uncaught error.
+    expect(errors).toEqual([]);
+  });
+
+  test('a BVH in metres is flagged: rest height and the unit to set', async ({ page }) => {
+    const errors = watchForErrors(page);
+    await page.goto('/');
+    await openLibraryClip(page, 'asf-amc/02/02_01.amc', 343);
+    await expect(page.getByTestId('status')).toContainText(/fps, rest height 1[2-6]\d cm/);
+    const metres = readFileSync(new URL('../../wasm/tests/fixtures/units/standing-1.7m-in-metres.bvh', import.meta.url), 'utf8');
+    await dropFiles(page, [{ name: 'standing-metres.bvh', text: metres }]);
+    await expect(page.getByTestId('status')).toContainText('rest height 2 cm');
+    const message = page.getByTestId('error-message');
+    await expect(message).toContainText('implausible for a human');
+    await expect(message).toContainText('--unit-cm');
+    await openLibraryClip(page, 'asf-amc/02/02_01.amc', 343);
+    await expect(message).toBeHidden();
     expect(errors).toEqual([]);
   });
 

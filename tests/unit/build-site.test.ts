@@ -32,7 +32,7 @@ describe.skipIf(!hasMocapData)('build:study', () => {
     const raw = JSON.parse(readFileSync(protocol('2afc-staircase-et.json'), 'utf8')) as { stimuli: { clips: { file: string }[] } };
     expect(readFileSync(file('protocols/2afc-staircase-et.json'), 'utf8')).toBe(readFileSync(protocol('2afc-staircase-et.json'), 'utf8'));
     const index = JSON.parse(readFileSync(file('mocap-data/index.json'), 'utf8')) as LibraryIndex;
-    expect(index.dataDir).toBeNull(); // the builder's own paths stay on the builder's machine
+    expect(index.folder).toBeNull(); // the builder's own paths stay on the builder's machine
     expect(index.clips.map((c) => c.id).sort()).toEqual(raw.stimuli.clips.map((c) => c.file).sort());
     const shipped = readdirSync(file('mocap-data/clips'), { recursive: true }).filter((n) => String(n).endsWith('.mcs'));
     expect(shipped).toHaveLength(raw.stimuli.clips.length);

@@ -107,6 +107,9 @@ describe('buildClipIndex', () => {
     expect(index.clips.find((c) => c.id === 'asf-amc/61/61_04.amc')?.fps).toBe(60);
     const daz = index.clips.find((c) => c.id === 'bvh/61_04_daz_scaled.bvh');
     expect([daz?.fps, daz?.unitCm]).toEqual([60, 128]);
+    // The index is served to any page: it names the folder, never the server's path to it.
+    expect(index.folder).toBe(path.basename(mocapDataDir));
+    expect(JSON.stringify(index)).not.toContain(path.dirname(path.resolve(mocapDataDir)));
   });
 
   it('falls back to the BVH frame time and the file unit for unlisted clips', async () => {

@@ -209,7 +209,7 @@ async function writeClips(
       clips.push({ ...entry, stream: { file, bytes } });
     }
   }
-  const index: LibraryIndex = { dataDir: null, clips };
+  const index: LibraryIndex = { folder: null, clips };
   if (clips.length > 0) {
     await mkdir(path.join(out, 'mocap-data'), { recursive: true });
     await writeFile(path.join(out, 'mocap-data', 'index.json'), `${JSON.stringify(index, null, 1)}\n`);

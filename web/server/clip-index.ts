@@ -31,10 +31,10 @@ export async function buildClipIndex(dataDir: string, metadata: ClipMetadataFile
     }
     entries.push({ ...clip, fps, unitCm: meta?.unitCm ?? null });
   }
-  const index: LibraryIndex = { dataDir, clips: entries };
+  const index: LibraryIndex = { folder: path.basename(dataDir), clips: entries };
   if (problems.length > 0) index.problems = problems;
   if (entries.length === 0) {
-    index.message = `No .bvh or .asf + .amc clips in ${dataDir}. Put clips there, point MOCAP_DATA_DIR at another folder and restart, or drop files onto this page.`;
+    index.message = `No .bvh or .asf + .amc clips in the data folder “${path.basename(dataDir)}” (the dev server's terminal shows where it is). Put clips there, point MOCAP_DATA_DIR at another folder and restart, or drop files onto this page.`;
   }
   return index;
 }

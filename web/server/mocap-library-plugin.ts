@@ -36,7 +36,7 @@ export function mocapLibraryPlugin(options: { repoRoot: string; metadataFile: st
           if (relative === 'index.json') {
             const index: LibraryIndex =
               choice.dir === null
-                ? { dataDir: null, clips: [], message: choice.message }
+                ? { folder: null, clips: [], message: choice.message }
                 : await buildClipIndex(choice.dir, await readMetadata(options.metadataFile));
             res.setHeader('Content-Type', 'application/json');
             res.setHeader('Cache-Control', 'no-store');

@@ -27,7 +27,7 @@ export async function buildLibraryDatabase(
   const missing = training.filter((_, i) => entries[i] === undefined);
   if (missing.length > 0) {
     throw new Error(
-      `the primitive database is trained on ${training.join(' + ')}; not in the data folder (${index.dataDir ?? 'none'}): ${missing.join(', ')}`,
+      `the primitive database is trained on ${training.join(' + ')}; not in the data folder (${index.folder ?? 'none'}): ${missing.join(', ')}`,
     );
   }
   const clips = libraryClips({ ...index, clips: entries.filter((e) => e !== undefined) });

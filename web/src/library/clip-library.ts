@@ -26,7 +26,7 @@ export const DATA_PATH = 'mocap-data/';
 /** The clip listing; a site without one (a playground built with no clips) lists none. */
 export async function fetchLibraryIndex(): Promise<LibraryIndex> {
   const response = await fetch(siteUrl(`${DATA_PATH}index.json`), { cache: 'no-cache' });
-  if (response.status === 404) return { dataDir: null, clips: [], message: 'This build has no clips. Drop .bvh or .asf + .amc files onto this page.' };
+  if (response.status === 404) return { folder: null, clips: [], message: 'This build has no clips. Drop .bvh or .asf + .amc files onto this page.' };
   if (!response.ok) throw new Error(`clip listing failed: HTTP ${response.status}`);
   return (await response.json()) as LibraryIndex;
 }

@@ -19,8 +19,11 @@ export interface LibraryIndexEntry {
 }
 
 export interface LibraryIndex {
-  /** Absolute path of the served folder; null when there is none, and in build folders. */
-  dataDir: string | null;
+  /**
+   * Name of the served folder (its last path component) for messages; null when there is none,
+   * and in build folders. The server's own paths stay on the server (its terminal prints them).
+   */
+  folder: string | null;
   clips: LibraryIndexEntry[];
   /** Why there are no clips, and what to do about it. */
   message?: string;

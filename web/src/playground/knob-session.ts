@@ -251,5 +251,6 @@ export class KnobSession {
 export function describeClip(clip: PlaygroundClip): string {
   const { motion } = clip;
   const join = clip.join ? ` (joined: ${clip.join.summary})` : '';
-  return `${clip.name}: ${motion.frameCount} frames, ${motion.jointCount} joints, ${clip.fps} fps${join}`;
+  const height = `rest height ${Math.round(motion.info.rest_height_cm)} cm`;
+  return `${clip.name}: ${motion.frameCount} frames, ${motion.jointCount} joints, ${clip.fps} fps, ${height}${join}`;
 }

@@ -13,7 +13,7 @@ export interface PlaygroundClip {
   /** The ASF an AMC clip is read with (clips sharing it share a skeleton); none for BVH. */
   skeleton?: string;
   fps: number;
-  motion: RiggedMotion;
+  motion: PlaygroundMotion;
   /** Set when the clip is a join of clips (blend-panel.ts) rather than a pick. */
   join?: { transition: BlendTransition; summary: string };
 }
@@ -26,8 +26,11 @@ export interface Panel {
   dispose(): void;
 }
 
+/** What the viewer draws, with the crate's summary of the clip (unit, rest height, warning). */
+export type PlaygroundMotion = RiggedMotion & Pick<SkeletonMotion, 'info'>;
+
 /** A motion the worker sent with bone data (every request the playground makes asks for it). */
-export function asRigged(motion: SkeletonMotion): RiggedMotion {
+export function asRigged(motion: SkeletonMotion): PlaygroundMotion {
   if (motion.rig === undefined) throw new Error('the codec worker sent a motion without bone data');
   return { ...motion, rig: motion.rig };
 }

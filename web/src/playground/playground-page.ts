@@ -106,6 +106,7 @@ export function startPlayground(root: Document): void {
     }
     ui.clipSelect.value = clip.key;
     status.clearError();
+    status.showClipWarning(clip.motion.info.unit_warning);
     view.setMotions(clip.motion, clip.motion, clip.fps);
     timeline.reset();
     for (const panel of panels) panel.setClip(clip);
@@ -186,11 +187,11 @@ export function startPlayground(root: Document): void {
     libraryIndex = index;
     ui.clipSelect.replaceChildren(new Option(index.clips.length > 0 ? 'Choose a clip…' : 'No clips listed', ''));
     ui.clipSelect.disabled = index.clips.length === 0;
-    addClipOptions(libraryClips(index), index.dataDir ?? 'Data folder');
+    addClipOptions(libraryClips(index), index.folder ?? 'Data folder');
     if (index.problems !== undefined) status.showFileProblems(index.problems);
     status.set(
       index.clips.length > 0
-        ? `${index.clips.length} clips in ${index.dataDir}. Choose one, or drop your own files.`
+        ? `${index.clips.length} clips in the data folder “${index.folder}”. Choose one, or drop your own files.`
         : (index.message ?? 'No clips found.'),
     );
     if (index.clips.length === 0) void offerSampleFetch(ui.status, () => void showLibrary().catch(showError)).catch(showError);

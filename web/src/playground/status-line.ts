@@ -1,6 +1,7 @@
 /**
  * The page's status line and its message box: problems with the files of the last drop stay
- * up until the next pick, an action's error until the next success.
+ * up until the next pick, an action's error until the next success, and a warning about the
+ * clip on screen (an implausible unit) as long as it is shown.
  *
  * The status line takes a fixed two lines, however long its text (the whole text is its
  * title): its text changes with every knob move, and a line more or less would move the
@@ -13,6 +14,7 @@ const STATUS_LINES = 2;
 export class StatusLine {
   private fileProblems: string[] = [];
   private actionError = '';
+  private clipWarning = '';
 
   constructor(
     private readonly status: HTMLElement,
@@ -47,13 +49,20 @@ export class StatusLine {
     this.render();
   }
 
+  /** The crate's `unit_warning` for the clip now shown (null: none), in the page's words. */
+  showClipWarning(unitWarning: string | null): void {
+    this.clipWarning =
+      unitWarning === null ? '' : `Units: ${unitWarning}. Until then every error figure in cm on this page is off by the same factor.`;
+    this.render();
+  }
+
   showFileProblems(problems: string[]): void {
     this.fileProblems = problems;
     this.render();
   }
 
   private render(): void {
-    const text = [...this.fileProblems, this.actionError].filter((m) => m !== '').join('\n');
+    const text = [this.clipWarning, ...this.fileProblems, this.actionError].filter((m) => m !== '').join('\n');
     this.messages.textContent = text;
     this.messages.hidden = text === '';
   }

@@ -67,7 +67,7 @@ export class StimulusPreparer {
     this.entries = new Map(index.clips.map((entry) => [entry.id, entry]));
     const missing = protocol.stimuli.clips.filter((c) => !this.entries.has(c.file));
     if (missing.length > 0) {
-      throw new Error(`stimuli.clips: ${missing.map((c) => `"${c.file}"`).join(', ')} not in the data folder (${index.dataDir ?? 'this build'})`);
+      throw new Error(`stimuli.clips: ${missing.map((c) => `"${c.file}"`).join(', ')} not in the data folder (${index.folder ?? 'this build'})`);
     }
   }
 
