@@ -4,7 +4,8 @@
  * statistics, DMOS and t-test tables computed by the tested modules in this folder.
  */
 import { el } from '../study/dom.ts';
-import { download, parseResults, toCsv } from '../study/results-export.ts';
+import { download } from '../site/download.ts';
+import { parseResults, toCsv } from '../study/results-export.ts';
 import type { TrialRecord } from '../study/study-records.ts';
 import { StudyStore } from '../study/study-store.ts';
 import { STUDY_CSS } from '../study/study-styles.ts';

@@ -6,7 +6,7 @@ import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
 import { probabilityCorrect } from '../study/psychometric.ts';
 import { el } from '../study/dom.ts';
-import { download } from '../study/results-export.ts';
+import { download } from '../site/download.ts';
 import type { TrialRecord } from '../study/study-records.ts';
 import { fitWithConfidence } from './psychometric-fit.ts';
 import { compareMethods, dscqsTables, groupThresholds, participantThresholds, ratingTable } from './results-analysis.ts';

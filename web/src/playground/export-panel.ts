@@ -6,7 +6,8 @@ import type { CodecClient } from '../codec/codec-client.ts';
 import type { ComparisonView } from '../viewer/comparison-view.ts';
 import { characterToGlb } from '../viewer/gltf-export.ts';
 import type { BusyIndicator } from './busy-indicator.ts';
-import { downloadFile, exportBaseName } from './downloads.ts';
+import { download } from '../site/download.ts';
+import { exportBaseName } from './downloads.ts';
 import type { KnobResult } from './knob-session.ts';
 import type { PlaygroundElements } from './page-elements.ts';
 import type { Panel } from './panel.ts';
@@ -63,7 +64,7 @@ export class ExportPanel implements Panel {
     const last = this.last;
     if (last === undefined) return;
     const text = await this.busy.track('Writing BVH…', this.client.call({ kind: 'exportDecodedBvh', clipKey: last.clip.key }));
-    downloadFile(`${this.baseName(last)}.bvh`, text, 'text/plain');
+    download(document, `${this.baseName(last)}.bvh`, text, 'text/plain');
   }
 
   private async exportGltf(): Promise<void> {
@@ -71,12 +72,12 @@ export class ExportPanel implements Panel {
     if (last === undefined || this.view.decoded === undefined) return;
     const name = this.baseName(last);
     const glb = await this.busy.track('Writing glTF…', characterToGlb(this.view.decoded, name));
-    downloadFile(`${name}.glb`, glb, 'model/gltf-binary');
+    download(document, `${name}.glb`, glb, 'model/gltf-binary');
   }
 
   private downloadStream(): void {
     const last = this.last;
     if (last === undefined) return;
-    downloadFile(`${this.baseName(last)}.mcs`, last.stream.slice(), 'application/octet-stream');
+    download(document, `${this.baseName(last)}.mcs`, last.stream.slice(), 'application/octet-stream');
   }
 }

@@ -76,15 +76,3 @@ export function parseJatosResults(text: string): TrialRecord[] {
   }
   return records;
 }
-
-/** Offers text as a file download (no server involved). */
-export function download(document: Document, fileName: string, text: string, type: string): void {
-  const url = URL.createObjectURL(new Blob([text], { type }));
-  const link = document.createElement('a');
-  link.href = url;
-  link.download = fileName;
-  document.body.append(link);
-  link.click();
-  link.remove();
-  setTimeout(() => URL.revokeObjectURL(url), 10_000);
-}

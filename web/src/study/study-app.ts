@@ -14,7 +14,8 @@ import { siteManifest, siteUrl, type SiteManifest } from '../site/site-manifest.
 import { httpTransport } from './http-transport.ts';
 import { LoadingScreen } from './loading-screen.ts';
 import { loadProtocol } from './protocol-library.ts';
-import { download, toCsv, toJson } from './results-export.ts';
+import { download } from '../site/download.ts';
+import { toCsv, toJson } from './results-export.ts';
 import type { ResultsTransport } from './results-transport.ts';
 import type { SessionRecord } from './study-records.ts';
 import { StudySession } from './study-session.ts';
