@@ -8,11 +8,10 @@ import { StaleRequestError, type CodecClient } from '../codec/codec-client.ts';
 import type { CrowdAnswer } from '../codec/codec-protocol.ts';
 import { CrowdView } from '../viewer/crowd-view.ts';
 import type { PlaygroundElements } from './page-elements.ts';
-import { asRigged, type Panel, type PlaygroundClip } from './panel.ts';
+import { asRigged, ScenePanel } from './panel.ts';
 
-export class CrowdPanel implements Panel {
+export class CrowdPanel extends ScenePanel {
   private view: CrowdView | undefined;
-  private clip: PlaygroundClip | undefined;
   private inFlight = false;
   private again = false;
 
@@ -21,28 +20,13 @@ export class CrowdPanel implements Panel {
     private readonly client: CodecClient,
     private readonly showError: (error: unknown) => void,
   ) {
-    ui.start.addEventListener('click', () => this.start());
-    // Rendering a second scene costs as much as the first: only while the panel is open.
-    ui.section.addEventListener('toggle', () => {
-      if (!ui.section.open) this.stop();
-    });
-  }
-
-  /** The clip the crowd would show. */
-  setClip(clip: PlaygroundClip | undefined): void {
-    this.clip = clip;
-    this.ui.start.disabled = clip === undefined;
-    this.stop();
+    super(ui.section, ui.start);
   }
 
   /** The crowd view's stage follows its canvas by itself. */
   resize(): void {}
 
-  dispose(): void {
-    this.stop();
-  }
-
-  private start(): void {
+  protected start(): void {
     if (this.clip === undefined) return;
     this.view ??= new CrowdView(this.ui.canvas);
     this.view.onCameraChange = () => this.request();
@@ -50,7 +34,7 @@ export class CrowdPanel implements Panel {
     this.view.setCrowd(this.clip.motion, count, this.clip.fps);
   }
 
-  private stop(): void {
+  protected stop(): void {
     this.view?.dispose();
     this.view = undefined;
     this.ui.rows.replaceChildren();

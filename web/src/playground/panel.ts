@@ -34,3 +34,36 @@ export function asRigged(motion: SkeletonMotion): PlaygroundMotion {
   if (motion.rig === undefined) throw new Error('the codec worker sent a motion without bone data');
   return { ...motion, rig: motion.rig };
 }
+
+/**
+ * A panel that renders a second scene of the clip (crowd, streaming): started by its button,
+ * stopped when its section closes, the clip changes or it is disposed, since a second scene
+ * costs as much as the first.
+ */
+export abstract class ScenePanel implements Panel {
+  protected clip: PlaygroundClip | undefined;
+
+  constructor(
+    section: HTMLDetailsElement,
+    private readonly startButton: HTMLButtonElement,
+  ) {
+    startButton.addEventListener('click', () => this.start());
+    section.addEventListener('toggle', () => {
+      if (!section.open) this.stop();
+    });
+  }
+
+  setClip(clip: PlaygroundClip | undefined): void {
+    this.clip = clip;
+    this.startButton.disabled = clip === undefined;
+    this.stop();
+  }
+
+  dispose(): void {
+    this.stop();
+  }
+
+  abstract resize(): void;
+  protected abstract start(): void;
+  protected abstract stop(): void;
+}

@@ -10,7 +10,7 @@ import { ComparisonView } from '../viewer/comparison-view.ts';
 import { formatCm, formatKbps } from './figures.ts';
 import { countByStatus, type LinkSettings, type SenderMode } from './link-simulation.ts';
 import type { PlaygroundElements } from './page-elements.ts';
-import { asRigged, type Panel, type PlaygroundClip } from './panel.ts';
+import { asRigged, ScenePanel } from './panel.ts';
 import { ChartSlot } from './rd-plots.ts';
 import { showStreamTimeline } from './stream-timeline-plot.ts';
 
@@ -19,9 +19,8 @@ const HEAT_MAX_CM = 10;
 /** A cut packet smaller than this is not sent: too few bytes for the segment's header. */
 const MIN_CUT_BYTES = 48;
 
-export class StreamingPanel implements Panel {
+export class StreamingPanel extends ScenePanel {
   private view: ComparisonView | undefined;
-  private clip: PlaygroundClip | undefined;
   private readonly chart: ChartSlot;
 
   constructor(
@@ -29,34 +28,19 @@ export class StreamingPanel implements Panel {
     private readonly client: CodecClient,
     private readonly showError: (error: unknown) => void,
   ) {
+    super(ui.section, ui.start);
     this.chart = new ChartSlot(ui.plot);
-    ui.start.addEventListener('click', () => this.start());
     const settings = [ui.sourceKbps, ui.window, ui.mode, ui.linkKbps, ui.loss, ui.latency, ui.jitter, ui.startup, ui.seed];
     for (const input of settings) input.addEventListener('change', () => this.request());
     // The link rate streams again while it is dragged; the worker drops superseded requests.
     ui.linkKbps.addEventListener('input', () => this.request());
-    // A second scene costs as much as the first: only while the panel is open.
-    ui.section.addEventListener('toggle', () => {
-      if (!ui.section.open) this.stop();
-    });
-  }
-
-  /** The clip to stream. */
-  setClip(clip: PlaygroundClip | undefined): void {
-    this.clip = clip;
-    this.ui.start.disabled = clip === undefined;
-    this.stop();
   }
 
   resize(): void {
     this.chart.resize();
   }
 
-  dispose(): void {
-    this.stop();
-  }
-
-  private start(): void {
+  protected start(): void {
     if (this.clip === undefined) return;
     this.view ??= new ComparisonView(this.ui.canvas);
     this.view.setMotions(this.clip.motion, this.clip.motion, this.clip.fps);
@@ -64,7 +48,7 @@ export class StreamingPanel implements Panel {
     this.request();
   }
 
-  private stop(): void {
+  protected stop(): void {
     this.view?.dispose();
     this.view = undefined;
     this.ui.summary.replaceChildren();
