@@ -36,8 +36,4 @@ export class EmbeddedCuts {
     }
     return codec.truncateStreamToParams(master.stream, JSON.stringify(params));
   }
-
-  release(clipKey: string): void {
-    this.masters.delete(clipKey);
-  }
 }
