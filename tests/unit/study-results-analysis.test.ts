@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { compareMethods, dscqsTables, groupThresholds, participantThresholds, ratingTable } from '../../web/src/analysis/results-analysis.ts';
-import { welchTTest } from '../../web/src/analysis/statistics.ts';
+import { pairedTTest, welchTTest } from '../../web/src/analysis/statistics.ts';
 import { RESULT_COLUMNS } from '../../web/src/study/record-schema.ts';
 import type { TrialRecord } from '../../web/src/study/study-records.ts';
 
@@ -28,17 +28,35 @@ describe('results analysis', () => {
     expect(walk.ci95).toBeCloseTo((4.302653 * 0.002) / Math.sqrt(3), 6);
   });
 
-  it('rating: mean per condition and one-tailed Welch tests per CR band against the baseline', () => {
-    const scores = { perceptual: [4.5, 4, 5, 4.5], uniform: [3.5, 3, 4, 3.5] };
-    const records = Object.entries(scores).flatMap(([method, list]) =>
-      list.map((score, i) => row({ procedure: 'rating', method, condition: `walk-${method}`, score, cr: 31 + i, sessionKey: `s${i}` })),
+  it('rating: mean per condition; one-tailed t-tests per CR band on each participant\'s mean, paired when they rated both', () => {
+    // Four participants, three trials per method each: twelve trials per method, four observers.
+    const perParticipant = { perceptual: [[4.5, 4, 5], [4, 4, 4.5], [5, 4.5, 4.5], [3.5, 4, 3.5]], uniform: [[3.5, 3, 4], [4, 3.5, 3.5], [3, 3.5, 4], [3.5, 3.5, 3]] };
+    const records = Object.entries(perParticipant).flatMap(([method, lists]) =>
+      lists.flatMap((list, p) => list.map((score, i) => row({ procedure: 'rating', method, condition: `walk-${method}`, score, cr: 31 + i, sessionKey: `s${p}` }))),
     );
     const table = ratingTable(records);
-    expect(table.find((r) => r.condition === 'walk-perceptual')!.mean).toBe(4.5);
+    expect(table.find((r) => r.condition === 'walk-perceptual')!.n).toBe(12);
     const [comparison] = compareMethods(records, 'uniform');
     expect(comparison.crBand).toBe('30–40:1');
-    expect(comparison.test).toEqual(welchTTest(scores.perceptual, scores.uniform));
-    expect(comparison.test.pGreater).toBeLessThan(0.01);
+    const means = (lists: number[][]) => lists.map((l) => l.reduce((a, b) => a + b, 0) / l.length);
+    expect(comparison.kind).toBe('paired');
+    expect(comparison.n).toEqual([4, 4]);
+    expect(comparison.test).toEqual(pairedTTest(means(perParticipant.perceptual), means(perParticipant.uniform)));
+    expect(comparison.test.df).toBe(3);
+    // Treating the 24 trials as independent claims far more certainty than four observers give.
+    const trialLevel = welchTTest(perParticipant.perceptual.flat(), perParticipant.uniform.flat());
+    expect(trialLevel.pGreater).toBeLessThan(comparison.test.pGreater / 3);
+  });
+
+  it('rating: different participants per method are compared by Welch over their means', () => {
+    const scores = { perceptual: { a: [5, 4], b: [4, 4], c: [4.5, 5] }, uniform: { d: [3, 3.5], e: [4, 3], f: [3.5, 3.5] } };
+    const records = Object.entries(scores).flatMap(([method, byParticipant]) =>
+      Object.entries(byParticipant).flatMap(([p, list]) => list.map((score) => row({ procedure: 'rating', method, condition: method, score, cr: 25, sessionKey: p }))),
+    );
+    const [comparison] = compareMethods(records, 'uniform');
+    expect(comparison.kind).toBe('welch');
+    expect(comparison.n).toEqual([3, 3]);
+    expect(comparison.test).toEqual(welchTTest([4.5, 4, 4.75], [3.25, 3.5, 3.5]));
   });
 
   it('DSCQS tables use the stored difference per trial', () => {

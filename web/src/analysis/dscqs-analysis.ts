@@ -4,6 +4,7 @@
  * 95 % confidence interval. BT.500 writes the interval with 1.96·S/√N; with the 15–25
  * observers a lab study has, the Student-t quantile is the honest choice, so it is used here.
  */
+import type { TrialRecord } from '../study/study-records.ts';
 import { summarise, type Summary } from './statistics.ts';
 
 export interface DifferenceScore {
@@ -14,13 +15,30 @@ export interface DifferenceScore {
   cr: number | null;
 }
 
+/** The DSCQS test trials' difference scores, keyed by session (one participant of one protocol). */
+export function differenceScores(records: readonly TrialRecord[]): DifferenceScore[] {
+  return records
+    .filter((r) => r.block === 'test' && r.procedure === 'dscqs' && r.difference !== null)
+    .map((r) => ({ participant: r.sessionKey, condition: r.condition ?? r.caseId ?? r.trial, difference: r.difference!, cr: r.cr }));
+}
+
 export interface ScreeningResult {
   participant: string;
-  /** Scores clearly above / below the condition mean. */
+  /** Scores clearly above (P) / below (Q) the condition mean, out of `scores`. */
   above: number;
   below: number;
+  scores: number;
   rejected: boolean;
 }
+
+export interface ScreeningOptions {
+  /** BT.500: reject when (P + Q) / scores > 0.05 … */
+  outlierFraction: number;
+  /** … and |P − Q| / (P + Q) < 0.3. */
+  asymmetry: number;
+}
+
+export const BT500_SCREENING: ScreeningOptions = { outlierFraction: 0.05, asymmetry: 0.3 };
 
 /**
  * BT.500 observer screening: per condition, a score is an outlier if it is more than 2·SD
@@ -28,7 +46,7 @@ export interface ScreeningResult {
  * if more than 5 % of their scores are outliers and these are not mostly on one side
  * (|P − Q| / (P + Q) < 0.3).
  */
-export function screenObservers(scores: readonly DifferenceScore[]): ScreeningResult[] {
+export function screenObservers(scores: readonly DifferenceScore[], options: ScreeningOptions = BT500_SCREENING): ScreeningResult[] {
   const byCondition = groupBy(scores, (s) => s.condition);
   const limits = new Map<string, { mean: number; limit: number }>();
   for (const [condition, list] of byCondition) {
@@ -49,8 +67,8 @@ export function screenObservers(scores: readonly DifferenceScore[]): ScreeningRe
       if (s.difference <= mean - limit && limit > 0) below++;
     }
     const outliers = above + below;
-    const rejected = outliers / list.length > 0.05 && Math.abs(above - below) / outliers < 0.3;
-    return { participant, above, below, rejected };
+    const rejected = outliers / list.length > options.outlierFraction && Math.abs(above - below) / outliers < options.asymmetry;
+    return { participant, above, below, scores: list.length, rejected };
   });
 }
 

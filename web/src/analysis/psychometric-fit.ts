@@ -21,13 +21,35 @@ export interface PsychometricFit {
   thresholdCi: [number, number];
 }
 
-export function logLikelihood(f: PsychometricFunction, data: readonly BinaryObservation[]): number {
-  let ll = 0;
+/** Answers counted per level: the likelihood depends on nothing else, and adaptive procedures revisit few levels. */
+interface LevelCount {
+  level: number;
+  trials: number;
+  correct: number;
+}
+
+function countByLevel(data: readonly BinaryObservation[]): LevelCount[] {
+  const counts = new Map<number, LevelCount>();
   for (const d of data) {
-    const p = Math.min(1 - 1e-12, Math.max(1e-12, probabilityCorrect(f, d.level)));
-    ll += Math.log(d.correct ? p : 1 - p);
+    const c = counts.get(d.level) ?? { level: d.level, trials: 0, correct: 0 };
+    c.trials++;
+    if (d.correct) c.correct++;
+    counts.set(d.level, c);
+  }
+  return [...counts.values()];
+}
+
+function countedLogLikelihood(f: PsychometricFunction, counts: readonly LevelCount[]): number {
+  let ll = 0;
+  for (const c of counts) {
+    const p = Math.min(1 - 1e-12, Math.max(1e-12, probabilityCorrect(f, c.level)));
+    ll += c.correct * Math.log(p) + (c.trials - c.correct) * Math.log(1 - p);
   }
   return ll;
+}
+
+export function logLikelihood(f: PsychometricFunction, data: readonly BinaryObservation[]): number {
+  return countedLogLikelihood(f, countByLevel(data));
 }
 
 /** Nelder–Mead minimisation in 2-D. */
@@ -72,7 +94,11 @@ export interface FitOptions {
 
 /** ML estimate of threshold and slope. Logistic thresholds are fitted directly (they may be ≤ 0). */
 export function fitPsychometric(data: readonly BinaryObservation[], options: FitOptions): { fit: PsychometricFunction; logLikelihood: number } {
-  const levels = data.map((d) => d.level);
+  return fitCounts(countByLevel(data), options);
+}
+
+function fitCounts(counts: readonly LevelCount[], options: FitOptions): { fit: PsychometricFunction; logLikelihood: number } {
+  const levels = counts.flatMap((c) => Array<number>(c.trials).fill(c.level));
   const middle = levels.slice().sort((a, b) => a - b)[Math.floor(levels.length / 2)];
   const spread = Math.max(...levels) - Math.min(...levels) || Math.abs(middle) || 1;
   const weibull = options.shape === 'weibull';
@@ -84,20 +110,26 @@ export function fitPsychometric(data: readonly BinaryObservation[], options: Fit
     lapse: options.lapse,
   });
   const start: [number, number] = weibull ? [Math.log(middle), Math.log(3)] : [middle, Math.log(4 / spread)];
-  const best = nelderMead((x) => -logLikelihood(make(x), data), start, weibull ? [0.3, 0.5] : [spread / 4, 0.5]);
+  const best = nelderMead((x) => -countedLogLikelihood(make(x), counts), start, weibull ? [0.3, 0.5] : [spread / 4, 0.5]);
   const fit = make(best);
-  return { fit, logLikelihood: logLikelihood(fit, data) };
+  return { fit, logLikelihood: countedLogLikelihood(fit, counts) };
 }
 
 /** Fit plus a parametric bootstrap (data re-simulated from the fit at the same levels). */
 export function fitWithConfidence(data: readonly BinaryObservation[], options: FitOptions & { targetProbability: number; bootstrap: number; seed: string }): PsychometricFit {
-  const { fit, logLikelihood: ll } = fitPsychometric(data, options);
+  const counts = countByLevel(data);
+  const { fit, logLikelihood: ll } = fitCounts(counts, options);
   const thresholds: number[] = [];
   const targets: number[] = [];
   for (let b = 0; b < options.bootstrap; b++) {
     const random = rngFor(options.seed, 'bootstrap', b);
-    const resampled = data.map((d) => ({ level: d.level, correct: random() < probabilityCorrect(fit, d.level) }));
-    const refit = fitPsychometric(resampled, options).fit;
+    const resampled = counts.map((c) => {
+      const p = probabilityCorrect(fit, c.level);
+      let correct = 0;
+      for (let i = 0; i < c.trials; i++) if (random() < p) correct++;
+      return { ...c, correct };
+    });
+    const refit = fitCounts(resampled, options).fit;
     thresholds.push(refit.threshold);
     targets.push(levelAt(refit, options.targetProbability));
   }

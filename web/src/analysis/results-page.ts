@@ -1,15 +1,64 @@
 /**
  * `/?results`: the analysis page. Loads exported files (CSV or JSON, many participants at
- * once) or the sessions stored in this browser, and shows per-participant thresholds, group
- * statistics, DMOS and t-test tables computed by the tested modules in this folder.
+ * once) or the sessions stored in this browser, applies the exclusion rules each protocol
+ * declares, and shows per-participant thresholds and fits, group statistics, DMOS and t-test
+ * tables computed by the tested modules in this folder, with and without the excluded.
+ * A protocol's rules come from its file, loaded with the results or else from this site.
  */
 import { el } from '../study/dom.ts';
 import { download } from '../site/download.ts';
+import { protocolHash, validateProtocol, type Protocol } from '../study/protocol.ts';
+import { loadProtocol } from '../study/protocol-library.ts';
 import { parseResults, toCsv } from '../study/results-export.ts';
 import type { TrialRecord } from '../study/study-records.ts';
 import { StudyStore } from '../study/study-store.ts';
 import { STUDY_CSS } from '../study/study-styles.ts';
+import { declaredExclusion, excludeByProtocol, type DeclaredExclusion } from './exclusion-rules.ts';
 import { renderAnalysis } from './results-view.ts';
+
+interface KnownProtocol {
+  protocol: Protocol;
+  hash: string;
+  /** Where it came from, for the notes. */
+  source: string;
+}
+
+/** A loaded file that is a protocol rather than results; refused with its errors when invalid. */
+async function asProtocolFile(name: string, text: string): Promise<KnownProtocol | null> {
+  let raw: unknown;
+  try {
+    raw = JSON.parse(text);
+  } catch {
+    return null;
+  }
+  if (raw === null || typeof raw !== 'object' || Array.isArray(raw) || !('procedure' in raw && 'stimuli' in raw)) return null;
+  const result = validateProtocol(raw);
+  if (!result.ok) throw new Error(`${name} is not a valid protocol:\n${result.errors.join('\n')}`);
+  return { protocol: result.protocol, hash: await protocolHash(raw), source: name };
+}
+
+/** Each protocol of the records with its rules, from the loaded files or this site's library. */
+async function declaredRules(records: readonly TrialRecord[], files: ReadonlyMap<string, KnownProtocol>): Promise<DeclaredExclusion[]> {
+  const ids = [...new Set(records.map((r) => r.protocolId))].sort();
+  return Promise.all(ids.map(async (protocolId) => {
+    let known = files.get(protocolId);
+    if (known === undefined) {
+      try {
+        const loaded = await loadProtocol(protocolId);
+        known = { protocol: loaded.protocol, hash: loaded.hash, source: 'this site' };
+      } catch (error) {
+        const why = error instanceof Error ? error.message.split('\n')[0] : String(error);
+        return { protocolId, rules: null, note: `its protocol file is not loaded and not on this site (${why}); load it with the results to apply its exclusion rules.` };
+      }
+    }
+    const rules = declaredExclusion(known.protocol)?.rules ?? null;
+    const hashes = new Set(records.filter((r) => r.protocolId === protocolId).map((r) => r.protocolHash));
+    // The rules are only "declared in advance" if the file is the one the data were collected with.
+    const changed = hashes.has(known.hash) && hashes.size === 1 ? null : `the protocol file from ${known.source} (SHA-256 ${known.hash.slice(0, 12)}…) is not the one every trial was collected with (${[...hashes].map((h) => `${h.slice(0, 12)}…`).join(', ')}); its rules are applied as written.`;
+    if (rules === null) return { protocolId, rules, note: changed ?? 'the protocol declares no exclusion rules; nobody is excluded.' };
+    return { protocolId, rules, note: changed };
+  }));
+}
 
 export function startResultsPage(document: Document): void {
   const style = el(document, 'style', { text: STUDY_CSS });
@@ -22,12 +71,12 @@ export function startResultsPage(document: Document): void {
   const exportButton = el(document, 'button', { text: 'Download all trials (CSV)', testId: 'results-export-trials', attrs: { type: 'button' } });
   let records: TrialRecord[] = [];
 
-  const show = (loaded: TrialRecord[], source: string) => {
+  const show = async (loaded: TrialRecord[], source: string, protocols: ReadonlyMap<string, KnownProtocol> = new Map()) => {
     // The same trial loaded twice (two exports of one session) counts once.
     const byId = new Map(loaded.map((r) => [r.trialId, r]));
     records = [...byId.values()];
     status.textContent = `${records.length} trials from ${new Set(records.map((r) => r.sessionKey)).size} sessions (${source}).`;
-    renderAnalysis(document, output, records);
+    renderAnalysis(document, output, records, excludeByProtocol(records, await declaredRules(records, protocols)));
   };
   const fail = (error: unknown) => {
     status.textContent = error instanceof Error ? error.message : String(error);
@@ -35,9 +84,17 @@ export function startResultsPage(document: Document): void {
 
   fileInput.addEventListener('change', () => {
     const files = [...(fileInput.files ?? [])];
-    Promise.all(files.map(async (f) => parseResults(await f.text())))
-      .then((lists) => show(lists.flat(), `${files.length} files`))
-      .catch(fail);
+    (async () => {
+      const protocols = new Map<string, KnownProtocol>();
+      const lists = await Promise.all(files.map(async (f) => {
+        const text = await f.text();
+        const protocol = await asProtocolFile(f.name, text);
+        if (protocol === null) return parseResults(text);
+        protocols.set(protocol.protocol.id, protocol);
+        return [];
+      }));
+      await show(lists.flat(), `${files.length} files`, protocols);
+    })().catch(fail);
   });
   localButton.addEventListener('click', () => {
     (async () => {
@@ -45,7 +102,7 @@ export function startResultsPage(document: Document): void {
       const sessions = await store.sessions();
       const lists = await Promise.all(sessions.map((s) => store.trials(s.sessionKey)));
       store.close();
-      show(lists.flat(), 'this browser');
+      await show(lists.flat(), 'this browser');
     })().catch(fail);
   });
   exportButton.addEventListener('click', () => download(document, 'study-trials.csv', toCsv(records), 'text/csv'));
