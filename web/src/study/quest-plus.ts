@@ -4,7 +4,7 @@
  * of the posterior after the answer. The state keeps the log posterior as a plain array, so it
  * is saved and restored like the staircase's.
  */
-import { probabilityCorrect, type PsychometricShape } from './psychometric.ts';
+import { levelAt, probabilityCorrect, type PsychometricShape } from './psychometric.ts';
 
 export interface GridSpec {
   min: number;
@@ -172,6 +172,26 @@ export function questPlusThreshold(params: QuestPlusParams, state: QuestPlusStat
   let mean = 0;
   model.hypotheses.forEach((h, i) => (mean += p[i] * h.threshold));
   return mean;
+}
+
+/**
+ * Posterior mean of the level at P(correct) = p: the quantity a staircase estimates, so the
+ * two procedures can be compared on it (α alone is that level only at one p per slope).
+ */
+export function questPlusLevelAt(params: QuestPlusParams, state: QuestPlusState, p: number): number {
+  const model = modelFor(params);
+  const posterior = model.posterior(state.logPosterior);
+  let mean = 0;
+  let mass = 0;
+  model.hypotheses.forEach((h, i) => {
+    const level = levelAt({ shape: params.shape, threshold: h.threshold, slope: h.slope, guess: params.guess, lapse: h.lapse }, p);
+    // p above 1 − λ of a hypothesis: no level reaches it; leave that hypothesis out.
+    if (Number.isFinite(level)) {
+      mean += posterior[i] * level;
+      mass += posterior[i];
+    }
+  });
+  return mean / mass;
 }
 
 function nearestIndex(values: number[], x: number): number {

@@ -1,15 +1,19 @@
 /**
  * Runs an adaptive procedure against simulated observers whose psychometric function is known
- * and reports where its estimate lands: mean, bias (against the function's value at the rule's
- * nominal target and against its threshold parameter), spread and percentiles. The same code
- * predicts the spread the end-to-end test checks the browser's estimate against.
+ * and reports where its estimate lands against the same quantity of the observer (a staircase:
+ * the level at its nominal target; QUEST+: the threshold parameter α of its own shape), spread
+ * and percentiles, and how the spread shrinks with the number of trials. The same code predicts
+ * the spread the end-to-end test checks the browser's estimate against, and simulates whole
+ * participants' records for testing the analysis.
  */
-import { quantile } from '../analysis/statistics.ts';
-import type { AdaptiveProcedure } from './adaptive-procedure.ts';
+import { mean, quantile, sampleSd } from '../analysis/statistics.ts';
+import { adaptiveProcedure, type AdaptiveProcedure, type AdaptiveState } from './adaptive-procedure.ts';
 import type { Protocol } from './protocol.ts';
-import { levelAt, probabilityCorrect, type PsychometricFunction } from './psychometric.ts';
+import { levelAt, probabilityCorrect, type PsychometricFunction, type PsychometricShape } from './psychometric.ts';
+import { questPlusLevelAt, type QuestPlusParams, type QuestPlusState } from './quest-plus.ts';
 import { gaussian, rngFor } from './random.ts';
 import { RESULT_COLUMNS } from './record-schema.ts';
+import { nominalTarget, staircaseThreshold, type StaircaseParams, type StaircaseState } from './staircase.ts';
 import type { TrialRecord } from './study-records.ts';
 import { kindOf, trialKind, type TrialKindName } from './trial-kinds/index.ts';
 import { scaleValues } from './trial-kinds/scale.ts';
@@ -18,6 +22,28 @@ import { advancePlan, initialPlanState, nextTestTrial, nextTrainingTrial, thresh
 
 /** Re-exported for the callers that read the simulator's percentiles with it. */
 export { quantile };
+
+/** What an estimate estimates: the level at a P(correct), or the threshold parameter α of a shape. */
+export type Estimand = { kind: 'level'; probability: number } | { kind: 'alpha'; shape: PsychometricShape };
+
+/** What the procedure's own `threshold` reports. */
+export function estimandOf(type: string, params: unknown): Estimand {
+  if (type === 'staircase') return { kind: 'level', probability: nominalTarget(params as StaircaseParams) };
+  if (type === 'quest-plus') return { kind: 'alpha', shape: (params as QuestPlusParams).shape };
+  throw new Error(`procedure.type: "${type}" is not an adaptive procedure`);
+}
+
+export function describeEstimand(e: Estimand): string {
+  return e.kind === 'level' ? `level at ${(100 * e.probability).toFixed(1)} % correct` : `${e.shape} threshold α`;
+}
+
+/** The observer's value of the estimand: what an unbiased procedure would report. */
+export function trueValue(observer: PsychometricFunction, e: Estimand): number {
+  if (e.kind === 'level') return levelAt(observer, e.probability);
+  // α of one family is no quantity of an observer of another; compare such a pair at a level.
+  if (e.shape !== observer.shape) throw new Error(`a ${e.shape} α is not a parameter of a ${observer.shape} observer; compare at a level`);
+  return observer.threshold;
+}
 
 export interface SimulationSummary {
   runs: number;
@@ -29,10 +55,11 @@ export interface SimulationSummary {
   p50: number;
   p975: number;
   meanTrials: number;
-  /** The observer's level at the target probability (the "truth" the rule aims at). */
-  targetLevel: number;
+  estimand: string;
+  /** The observer's value of what the procedure estimates. */
+  truth: number;
   bias: number;
-  /** Bias relative to targetLevel, as a fraction. */
+  /** Bias relative to the truth, as a fraction. */
   relativeBias: number;
   /** P(correct) of the observer at the mean estimate: where the rule actually converged. */
   convergedProbability: number;
@@ -56,11 +83,7 @@ export function simulateRun(procedure: AdaptiveProcedure, observer: Psychometric
   return { estimate: procedure.threshold(state), trials: state.trials, levels };
 }
 
-export function simulate(
-  procedure: AdaptiveProcedure,
-  observer: PsychometricFunction,
-  options: { runs: number; seed: string; targetProbability: number },
-): SimulationSummary {
+export function simulate(procedure: AdaptiveProcedure, observer: PsychometricFunction, options: { runs: number; seed: string; estimand: Estimand }): SimulationSummary {
   const estimates: number[] = [];
   let trials = 0;
   let missing = 0;
@@ -71,24 +94,86 @@ export function simulate(
     else estimates.push(run.estimate);
   }
   estimates.sort((a, b) => a - b);
-  const n = estimates.length;
-  const mean = estimates.reduce((a, b) => a + b, 0) / n;
-  const sd = Math.sqrt(estimates.reduce((a, b) => a + (b - mean) ** 2, 0) / (n - 1));
-  const targetLevel = levelAt(observer, options.targetProbability);
+  const m = mean(estimates);
+  const truth = trueValue(observer, options.estimand);
   return {
     runs: options.runs,
     missing,
-    mean,
-    sd,
+    mean: m,
+    sd: sampleSd(estimates),
     p025: quantile(estimates, 0.025),
     p50: quantile(estimates, 0.5),
     p975: quantile(estimates, 0.975),
     meanTrials: trials / options.runs,
-    targetLevel,
-    bias: mean - targetLevel,
-    relativeBias: (mean - targetLevel) / targetLevel,
-    convergedProbability: probabilityCorrect(observer, mean),
+    estimand: describeEstimand(options.estimand),
+    truth,
+    bias: m - truth,
+    relativeBias: (m - truth) / truth,
+    convergedProbability: probabilityCorrect(observer, m),
   };
+}
+
+export interface PrecisionRow {
+  trials: number;
+  /** Runs without an estimate yet (a staircase before its first reversal). */
+  missing: number;
+  mean: number;
+  /** Relative to the truth, as fractions. */
+  relativeBias: number;
+  relativeSd: number;
+  relativeRmse: number;
+}
+
+/**
+ * The spread of a procedure's estimate of the level at `probability` after each number of
+ * `trials` on one observer, its own stop rule set aside (a staircase: the mean of its last
+ * reversals so far; QUEST+: the posterior mean of that level). Every procedure is judged on the
+ * same quantity, so rows of different procedures compare trials-to-precision like with like.
+ */
+export function precisionByTrials(
+  type: string,
+  params: unknown,
+  observer: PsychometricFunction,
+  options: { runs: number; seed: string; trials: readonly number[]; probability: number },
+): PrecisionRow[] {
+  const longest = Math.max(...options.trials);
+  const { procedure, estimate } = openEnded(type, params, longest, options.probability);
+  const truth = levelAt(observer, options.probability);
+  const at = options.trials.map(() => [] as number[]);
+  const missing = options.trials.map(() => 0);
+  for (let r = 0; r < options.runs; r++) {
+    const random = rngFor(options.seed, 'precision', r);
+    let state = procedure.start();
+    for (let t = 1; t <= longest; t++) {
+      state = procedure.step(state, random() < probabilityCorrect(observer, state.level));
+      const k = options.trials.indexOf(t);
+      if (k < 0) continue;
+      const value = estimate(state);
+      if (value === null) missing[k]++;
+      else at[k].push(value);
+    }
+  }
+  return options.trials.map((trials, k) => {
+    const m = mean(at[k]);
+    const rmse = Math.sqrt(mean(at[k].map((v) => (v - truth) ** 2)));
+    return { trials, missing: missing[k], mean: m, relativeBias: (m - truth) / truth, relativeSd: sampleSd(at[k]) / truth, relativeRmse: rmse / truth };
+  });
+}
+
+/** The procedure without its stop rule, run to `trials`, and its estimate of the level at `probability`. */
+function openEnded(type: string, params: unknown, trials: number, probability: number): { procedure: AdaptiveProcedure; estimate: (state: AdaptiveState) => number | null } {
+  if (type === 'staircase') {
+    const p = { ...(params as StaircaseParams), stopReversals: 0, stopTrials: trials, maxTrials: trials };
+    const target = nominalTarget(p);
+    // A staircase estimates its own target; at another probability it has no estimate to compare.
+    if (!(Math.abs(target - probability) < 1e-3)) throw new Error(`this staircase converges on ${target.toFixed(4)} correct, not ${probability}`);
+    return { procedure: adaptiveProcedure(type, p), estimate: (state) => staircaseThreshold(p, state as StaircaseState) };
+  }
+  if (type === 'quest-plus') {
+    const p = { ...(params as QuestPlusParams), stopTrials: trials };
+    return { procedure: adaptiveProcedure(type, p), estimate: (state) => questPlusLevelAt(p, state as QuestPlusState, probability) };
+  }
+  throw new Error(`procedure.type: "${type}" is not an adaptive procedure`);
 }
 
 /**
