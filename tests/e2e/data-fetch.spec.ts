@@ -61,6 +61,7 @@ test('no data: fetch from the page, then the playground plays a clip and the the
   await expect.poll(() => page.evaluate(() => window.__playground!.clockFrame()), { message: 'the clip plays' }).not.toBe(first);
 
   await page.goto(`${BASE}?study=2afc-staircase-et&participant=p1`);
+  await page.getByTestId('preflight-continue').click({ timeout: 30_000 });
   await expect(page.getByTestId('study-error')).toHaveCount(0);
   await expect(page.getByTestId('consent-accept')).toBeVisible({ timeout: 60_000 });
   expect(errors).toEqual([]);

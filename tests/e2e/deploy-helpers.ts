@@ -21,6 +21,7 @@ export const STUDY_BUILD_PROTOCOLS = [
   'study-protocols/2afc-staircase-et.json',
   'study-protocols/dscqs-spiht.json',
   'study-protocols/test/2afc-fast.json',
+  'study-protocols/test/preflight-fast.json',
 ];
 
 export async function freePort(): Promise<number> {

@@ -54,18 +54,26 @@ export async function waitForTrial(page: Page, index: number): Promise<TrialStep
 }
 
 /**
- * Clicks through pages (consent, instructions, breaks, debrief) until a trial or the end (`left` when the
+ * Clicks through pages (pre-flight, consent, instructions, breaks, debrief) until a trial or the end (`left` when the
  * study has redirected to another site).
  * Re-reads the phase after every click, so a page reload in between is harmless.
  */
 export async function passPages(page: Page): Promise<string> {
   for (;;) {
     const where = await page.waitForFunction(() => {
+      // The pre-flight comes before the study loads (and before the hook is installed).
+      if (document.querySelector('[data-testid="preflight-continue"]') !== null) return 'preflight';
       if ((window as Automated).__studyAutomation !== undefined && document.querySelector('[data-testid="study"] button') !== null) return 'study';
       // Redirected away at the end (see waitForTrial).
       return document.readyState === 'complete' && document.querySelector('script[type="module"]') === null ? 'left' : null;
     });
-    if ((await where.jsonValue()) === 'left') return 'left';
+    const at = await where.jsonValue();
+    if (at === 'left') return 'left';
+    if (at === 'preflight') {
+      await page.getByTestId('preflight-continue').click({ timeout: 5_000 }).catch(() => undefined);
+      await page.getByTestId('preflight').waitFor({ state: 'detached', timeout: 30_000 }).catch(() => undefined);
+      continue;
+    }
     const p = await phase(page);
     const control = { consent: 'consent-accept', instructions: null, break: 'next', debrief: 'next' }[p as 'consent'];
     if (control === undefined) return p;

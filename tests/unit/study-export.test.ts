@@ -14,7 +14,8 @@ const row: TrialRecord = {
   knobValue: 0.1, level: 0.9, params: '{"qp":9,"note":"a, \\"b\\""}', cr: 12.5, referenceSide: 'left', response: 'right', correct: false,
   rtMs: 812, levelAfter: 0.92, reversals: 1, thresholdAfter: null, refreshHz: 60, frames: 30, droppedFrames: 1, longestFrameMs: 33.4,
   presentationMs: 500, presentedAt: '2026-01-01T00:00:00Z', respondedAt: '2026-01-01T00:00:01Z', recruitment: '{"PROLIFIC_PID":"x"}',
-  sessionId: '0b0e5f2c-1d2e-4f50-9a6b-7c8d9e0f1a2b', databaseSha256: null,
+  sessionId: '0b0e5f2c-1d2e-4f50-9a6b-7c8d9e0f1a2b', databaseSha256: null, viewportWidth: 1280, viewportHeight: 720,
+  canvasWidthPx: 2464, canvasHeightPx: 892, fullscreen: false, fullscreenExits: 0, blurs: 1, hiddenCount: 0, awayMs: 240, pausedMs: 0,
 };
 
 describe('export', () => {

@@ -20,6 +20,7 @@ import type { TrialRecord } from '../../web/src/study/study-records.ts';
 import type { OutboxRecord, SessionHeader, UploadBatch } from '../../web/src/study/upload-wire.ts';
 import { main as serveMain } from '../../web/server/serve-study-cli.ts';
 import { main as dataMain } from '../../web/server/study-data-cli.ts';
+import { ResultsDb } from '../../web/server/results-db.ts';
 import { createStudyServer, type StudyServerOptions } from '../../web/server/study-server.ts';
 
 const repoRoot = path.resolve(import.meta.dirname, '..', '..');
@@ -85,7 +86,8 @@ function trialOf(s: SessionHeader, sequence: number, over: Partial<TrialRecord> 
     levelAfter: 0.92, reversals: 1, thresholdAfter: 0.0125, refreshHz: 59.94, frames: 30, droppedFrames: 1,
     longestFrameMs: 33.4, presentationMs: 500, presentedAt: `2026-03-01T09:0${sequence % 10}:00.000Z`,
     respondedAt: `2026-03-01T09:0${sequence % 10}:01.500Z`, recruitment: JSON.stringify(s.recruitment),
-    sessionId: s.sessionId, databaseSha256: 'c3'.repeat(32), ...over,
+    sessionId: s.sessionId, databaseSha256: 'c3'.repeat(32), viewportWidth: 1280, viewportHeight: 720, canvasWidthPx: 1232,
+    canvasHeightPx: 446, fullscreen: true, fullscreenExits: 1, blurs: 2, hiddenCount: 1, awayMs: 1530, pausedMs: 0, ...over,
   };
 }
 
@@ -203,11 +205,39 @@ describe('receiver', () => {
       {
         sessionId: first.sessionId, sessionKey: first.sessionKey, participant: 'r-twice', protocolId: first.protocolId,
         protocolHash: first.protocolHash, startedAt: first.startedAt, lastTrialAt: trialOf(first, 0).respondedAt,
-        trials: 1, finished: false, finishedAt: null,
+        trials: 1, finished: false, finishedAt: null, environment: null, refusals: [],
       },
     ]);
     const rows = parseResults(await (await get(server.origin, 'api/export.csv')).text()).filter((r) => r.participant === 'r-twice');
     expect(rows.map((r) => [r.sessionId, r.sequence])).toEqual([[second.sessionId, 0], [second.sessionId, 1], [first.sessionId, 0]]);
+  });
+
+  it('keeps the pre-flight: the session environment once, and every refusal with its reasons', async () => {
+    const s = sessionOf('r-preflight');
+    const environment = { userAgent: 'UA, "quoted"', viewport: { width: 900, height: 600 }, refreshHz: 59.9, warnings: [] };
+    const refusal = (reasons: string[], at: string): OutboxRecord => ({
+      recordId: `${s.sessionId}/preflight-refused/${randomUUID()}`, kind: 'event', event: 'preflight-refused', at, data: { reasons, environment },
+    });
+    const records: OutboxRecord[] = [
+      refusal(['window-too-small'], '2026-03-01T09:00:01.000Z'),
+      refusal(['window-too-small', 'mobile-device'], '2026-03-01T09:00:05.000Z'),
+      { recordId: `${s.sessionId}/environment`, kind: 'event', event: 'environment', at: '2026-03-01T09:00:09.000Z', data: environment },
+    ];
+    expect((await post(server.origin, batchOf(s, records), 'key-preflight')).body.stored).toHaveLength(3);
+    const sessions = (await (await get(server.origin, 'api/sessions')).json()) as Record<string, unknown>[];
+    expect(sessions.find((r) => r.sessionId === s.sessionId)).toMatchObject({
+      environment, refusals: ['window-too-small', 'window-too-small', 'mobile-device'], trials: 0,
+    });
+    // A once-per-session event under a repeated event's id, and a repeated one without its uuid, are refused.
+    const wrong = [
+      { ...records[2], recordId: `${s.sessionId}/environment/${randomUUID()}` },
+      { ...records[0], recordId: `${s.sessionId}/preflight-refused` },
+    ];
+    for (const record of wrong) {
+      const answer = await post(server.origin, batchOf(s, [record]), 'key-preflight');
+      expect(answer.status).toBe(403);
+      expect(answer.body.error).toMatch(/recordId must be/);
+    }
   });
 
   describe('refuses, storing nothing', () => {
@@ -351,6 +381,43 @@ describe('static side', () => {
       expect(answer.status, attempt).toBeLessThan(500);
       expect(answer.body, attempt).not.toMatch(/outside the served folder|SECRET=|root:/);
     }
+  });
+
+  it('upgrades a version-1 results database in place, keeping its rows; a reader refuses it and says how to upgrade', async () => {
+    const dbFile = path.join(work, 'v1.sqlite');
+    const v1 = new Database(dbFile);
+    v1.exec(`
+      CREATE TABLE sessions (session_id TEXT PRIMARY KEY, key_sha256 BLOB NOT NULL, session_key TEXT NOT NULL, participant TEXT NOT NULL,
+        protocol_id TEXT NOT NULL, protocol_hash TEXT NOT NULL, started_at TEXT NOT NULL, started_ms INTEGER NOT NULL,
+        recruitment TEXT NOT NULL, received_at TEXT NOT NULL) STRICT;
+      CREATE TABLE records (session_id TEXT NOT NULL REFERENCES sessions (session_id), record_id TEXT NOT NULL,
+        kind TEXT NOT NULL CHECK (kind IN ('trial', 'event')), sequence INTEGER, at TEXT NOT NULL,
+        event TEXT CHECK (event IN ('started', 'finished')), body TEXT NOT NULL, received_at TEXT NOT NULL,
+        PRIMARY KEY (session_id, record_id)) STRICT;
+      CREATE INDEX records_by_session ON records (session_id, kind, sequence);
+      PRAGMA application_id = ${0x4d504c52};
+      PRAGMA user_version = 1;`);
+    const s = sessionOf('r-v1');
+    const trial = trialOf(s, 0);
+    v1.prepare(`INSERT INTO sessions VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)`).run(
+      s.sessionId, createHash('sha256').update('key-v1').digest(), s.sessionKey, s.participant, s.protocolId, s.protocolHash,
+      s.startedAt, Date.parse(s.startedAt), JSON.stringify(s.recruitment), s.startedAt,
+    );
+    v1.prepare(`INSERT INTO records VALUES (?, ?, 'trial', 0, ?, NULL, ?, ?)`).run(s.sessionId, trial.trialId, trial.respondedAt, JSON.stringify(trial), s.startedAt);
+    v1.close();
+    expect(() => ResultsDb.open(dbFile, { readonly: true })).toThrow(/schema version 1; this receiver reads version 2 \(open it once with `npm run serve:study`/);
+    const { app, origin } = await startServer('v1-upgrade', { dbFile });
+    try {
+      const environment: OutboxRecord = { recordId: `${s.sessionId}/environment`, kind: 'event', event: 'environment', at: s.startedAt, data: { refreshHz: 60 } };
+      expect((await post(origin, batchOf(s, [environment, trialRecord(trialOf(s, 1))]), 'key-v1')).status).toBe(200);
+      const rows = parseResults(await (await get(origin, 'api/export.csv')).text()).filter((r) => r.sessionId === s.sessionId);
+      expect(rows.map((r) => r.sequence)).toEqual([0, 1]);
+    } finally {
+      await app.close();
+    }
+    const reopened = new Database(dbFile, { readonly: true });
+    expect(reopened.pragma('user_version', { simple: true })).toBe(2);
+    reopened.close();
   });
 
   it('refuses to start with the database inside the served folder, or a folder that is not a build', async () => {

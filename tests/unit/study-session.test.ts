@@ -18,6 +18,9 @@ function load(file: string): Protocol {
 const observer: PsychometricFunction = { shape: 'logistic', threshold: 0.95, slope: 120, guess: 0.5, lapse: 0.02 };
 const timing = { refreshHz: 60, frames: 10, droppedFrames: 0, longestFrameMs: 17, presentationMs: 160 };
 
+const display = { viewportWidth: 1280, viewportHeight: 720, canvasWidthPx: 1232, canvasHeightPx: 446, fullscreen: false };
+const attention = { fullscreenExits: 0, blurs: 1, hiddenCount: 0, awayMs: 120, pausedMs: 0 };
+
 function details(session: StudySession, random: () => number): AnswerDetails {
   const trial = session.currentTrial()!;
   const right = random() < probabilityCorrect(observer, trial.level);
@@ -28,7 +31,7 @@ function details(session: StudySession, random: () => number): AnswerDetails {
       : trial.kind === 'dscqs'
         ? { kind: 'dscqs' as const, a: 5, b: 3 }
         : { kind: trial.kind as 'rating' | 'crowd', score: 4.5 };
-  return { response, rtMs: 500, timing, presentedAt: new Date().toISOString(), cr: null, databaseSha256: null };
+  return { response, rtMs: 500, timing, presentedAt: new Date().toISOString(), cr: null, databaseSha256: null, display, attention };
 }
 
 /** Drives a session to the end; `reopenEvery` > 0 closes and reopens it (a reload) that often. */

@@ -12,12 +12,29 @@ import { timingSafeEqual } from 'node:crypto';
 import Database from 'better-sqlite3';
 import { toCsv, toJson } from '../src/study/results-export.ts';
 import type { TrialRecord } from '../src/study/study-records.ts';
-import type { SessionHeader, UploadAck, UploadBatch } from '../src/study/upload-wire.ts';
+import { SESSION_EVENTS, type SessionHeader, type UploadAck, type UploadBatch } from '../src/study/upload-wire.ts';
 
 /** Marks the file as ours (`PRAGMA application_id`, "MPLR"), so another SQLite file is not mistaken for results. */
 const APPLICATION_ID = 0x4d504c52;
-/** `PRAGMA user_version`; bump it with a migration when the tables change. */
-const SCHEMA_VERSION = 1;
+/** `PRAGMA user_version`; bump it with a step in MIGRATIONS when the tables change. */
+const SCHEMA_VERSION = 2;
+
+const EVENT_CHECK = `event IN (${SESSION_EVENTS.map((e) => `'${e}'`).join(', ')})`;
+
+const RECORDS_TABLE = (name: string) => `
+  CREATE TABLE ${name} (
+    session_id TEXT NOT NULL REFERENCES sessions (session_id),
+    record_id TEXT NOT NULL,
+    kind TEXT NOT NULL CHECK (kind IN ('trial', 'event')),
+    -- Trials: TrialRecord.sequence and respondedAt. Events: NULL and the event's at.
+    sequence INTEGER,
+    at TEXT NOT NULL,
+    event TEXT CHECK (${EVENT_CHECK}),
+    -- The trial record, or the whole event record, as received.
+    body TEXT NOT NULL,
+    received_at TEXT NOT NULL,
+    PRIMARY KEY (session_id, record_id)
+  ) STRICT;`;
 
 const SCHEMA = `
   CREATE TABLE sessions (
@@ -34,21 +51,23 @@ const SCHEMA = `
     recruitment TEXT NOT NULL,
     received_at TEXT NOT NULL
   ) STRICT;
-  CREATE TABLE records (
-    session_id TEXT NOT NULL REFERENCES sessions (session_id),
-    record_id TEXT NOT NULL,
-    kind TEXT NOT NULL CHECK (kind IN ('trial', 'event')),
-    -- Trials: TrialRecord.sequence and respondedAt. Events: NULL and the event's at.
-    sequence INTEGER,
-    at TEXT NOT NULL,
-    event TEXT CHECK (event IN ('started', 'finished')),
-    -- The trial record, or the whole event record, as received.
-    body TEXT NOT NULL,
-    received_at TEXT NOT NULL,
-    PRIMARY KEY (session_id, record_id)
-  ) STRICT;
+  ${RECORDS_TABLE('records')}
   CREATE INDEX records_by_session ON records (session_id, kind, sequence);
 `;
+
+/**
+ * Steps from each older version to the next, run in one transaction when a writer opens an
+ * older file (a reader refuses it and names the version). 1 → 2: the pre-flight's
+ * `environment` and `preflight-refused` events; SQLite cannot change a CHECK in place, so
+ * the records table is copied into a new one.
+ */
+const MIGRATIONS: Record<number, string> = {
+  1: `${RECORDS_TABLE('records_v2')}
+      INSERT INTO records_v2 SELECT * FROM records;
+      DROP TABLE records;
+      ALTER TABLE records_v2 RENAME TO records;
+      CREATE INDEX records_by_session ON records (session_id, kind, sequence);`,
+};
 
 /** One row of `GET <prefix>api/sessions` and `study-data sessions`. */
 export interface SessionSummary extends Omit<SessionHeader, 'recruitment'> {
@@ -57,6 +76,10 @@ export interface SessionSummary extends Omit<SessionHeader, 'recruitment'> {
   trials: number;
   finished: boolean;
   finishedAt: string | null;
+  /** The `environment` event's data (the machine the session ran on); null before its pre-flight passed. */
+  environment: Record<string, unknown> | null;
+  /** Reason codes of every refused pre-flight, oldest first (environment.ts `PreflightCode`). */
+  refusals: string[];
 }
 
 /** A batch the stored session refuses (HTTP 403); the transaction is rolled back. */
@@ -135,10 +158,19 @@ export class ResultsDb {
                 ORDER BY sequence DESC LIMIT 1) AS lastTrialAt,
               (SELECT count(*) FROM records WHERE session_id = s.session_id AND kind = 'trial') AS trials,
               (SELECT at FROM records WHERE session_id = s.session_id AND kind = 'event' AND event = 'finished'
-                ORDER BY at LIMIT 1) AS finishedAt
+                ORDER BY at LIMIT 1) AS finishedAt,
+              (SELECT json_extract(body, '$.data') FROM records WHERE session_id = s.session_id AND kind = 'event'
+                AND event = 'environment' LIMIT 1) AS environment,
+              (SELECT json_group_array(json(reasons)) FROM (SELECT json_extract(body, '$.data.reasons') AS reasons FROM records
+                WHERE session_id = s.session_id AND kind = 'event' AND event = 'preflight-refused' ORDER BY at)) AS refusals
        FROM sessions s ORDER BY s.started_ms, s.session_id`,
-    ).all() as Omit<SessionSummary, 'finished'>[];
-    return rows.map((r) => ({ ...r, finished: r.finishedAt !== null }));
+    ).all() as (Omit<SessionSummary, 'finished' | 'environment' | 'refusals'> & { environment: string | null; refusals: string })[];
+    return rows.map((r) => ({
+      ...r,
+      finished: r.finishedAt !== null,
+      environment: r.environment === null ? null : (JSON.parse(r.environment) as Record<string, unknown>),
+      refusals: (JSON.parse(r.refusals) as (string[] | null)[]).flatMap((reasons) => reasons ?? []),
+    }));
   }
 
   /** The researcher's export, the same text as the participant-side download. */
@@ -214,10 +246,15 @@ function prepareSchema(db: Database.Database, file: string, readonly: boolean): 
     }).immediate();
   } else if (applicationId !== APPLICATION_ID) {
     throw new Error(`${file} is an SQLite file but not a Mocap Perception Lab results database`);
-  } else if (version !== SCHEMA_VERSION) {
-    throw new Error(`${file} has results schema version ${version}; this receiver reads version ${SCHEMA_VERSION}`);
+  } else if (version > SCHEMA_VERSION || (version < SCHEMA_VERSION && (readonly || MIGRATIONS[version] === undefined))) {
+    const advice = version > SCHEMA_VERSION ? 'update this receiver' : 'open it once with `npm run serve:study` to upgrade it';
+    throw new Error(`${file} has results schema version ${version}; this receiver reads version ${SCHEMA_VERSION} (${advice})`);
   } else if (!readonly) {
     db.pragma('journal_mode = WAL');
+    db.transaction(() => {
+      for (let v = version; v < SCHEMA_VERSION; v++) db.exec(MIGRATIONS[v]);
+      db.pragma(`user_version = ${SCHEMA_VERSION}`);
+    }).immediate();
   }
   if (!readonly) db.pragma('foreign_keys = ON');
 }

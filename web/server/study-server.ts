@@ -13,7 +13,7 @@ import path from 'node:path';
 import fastifyRateLimit from '@fastify/rate-limit';
 import fastifyStatic from '@fastify/static';
 import Fastify, { type FastifyInstance, type FastifyReply, type FastifyRequest, type FastifyServerOptions } from 'fastify';
-import { uploadBatchSchema, type UploadBatch } from '../src/study/upload-wire.ts';
+import { eventRecordIdProblem, uploadBatchSchema, type UploadBatch } from '../src/study/upload-wire.ts';
 import { ResultsDb, SessionMismatch, type ExportFormat } from './results-db.ts';
 
 export interface StudyServerLimits {
@@ -193,8 +193,8 @@ function refuseBatch(batch: UploadBatch, protocols: ServedProtocols): Refusal | 
   for (const [i, record] of batch.records.entries()) {
     const at = `records[${i}]`;
     if (record.kind === 'event') {
-      const expected = `${session.sessionId}/${record.event}`;
-      if (record.recordId !== expected) return { status: 403, error: `${at}.recordId must be ${expected}` };
+      const problem = eventRecordIdProblem(session.sessionId, record.event, record.recordId);
+      if (problem !== null) return { status: 403, error: `${at}.recordId ${problem}` };
       continue;
     }
     const { trial } = record;

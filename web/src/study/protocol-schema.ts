@@ -4,9 +4,12 @@
  * them. `study-protocols/protocol.schema.json` is this object written out; a unit test checks
  * the file is current (regenerate with `npm run simulate -- schema`).
  */
+import { EXCLUSION_SCHEMA } from '../analysis/exclusion-rules.ts';
+import { ENVIRONMENT_SCHEMA } from './environment.ts';
 import { QUEST_PLUS_PARAMS_SCHEMA } from './quest-plus.ts';
 import type { SchemaType } from './schema-type.ts';
 import { STAIRCASE_PARAMS_SCHEMA } from './staircase.ts';
+import { STRINGS_SCHEMA } from './strings.ts';
 import { DSCQS_PARAMS_SCHEMA } from './trial-kinds/dscqs.ts';
 import { RATING_PARAMS_SCHEMA } from './trial-kinds/rating.ts';
 
@@ -204,6 +207,7 @@ export function protocolSchema(): Record<string, unknown> {
           level: { type: 'number', description: 'A level every attentive participant gets right.' },
         },
       },
+      exclusion: EXCLUSION_SCHEMA,
       breaks: {
         type: 'object',
         additionalProperties: false,
@@ -229,6 +233,8 @@ export function protocolSchema(): Record<string, unknown> {
           url: { type: 'string', minLength: 1, maxLength: 2048, pattern: '^(https?://|/|[A-Za-z0-9._~-])', description: 'e.g. "api/records" for `npm run serve:study`.' },
         },
       },
+      environment: ENVIRONMENT_SCHEMA,
+      strings: STRINGS_SCHEMA,
       recruitment: {
         type: 'object',
         additionalProperties: false,

@@ -5,7 +5,9 @@
 import Ajv, { type ErrorObject } from 'ajv';
 import { sha256Hex } from '../site/sha256.ts';
 import { protocolSchema, type ProcedureParams, type ProcedureType } from './protocol-schema.ts';
+import type { EnvironmentRequirements } from './environment.ts';
 import type { StaircaseParams } from './staircase.ts';
+import { placeholderMismatches, type StringKey } from './strings.ts';
 
 export interface Page {
   title: string;
@@ -72,6 +74,10 @@ export interface Protocol {
   /** The results receiver; see the schema. */
   upload?: { url: string };
   recruitment?: { params?: string[] };
+  /** What the participant's machine must offer (environment.ts); checked before consent. */
+  environment?: EnvironmentRequirements;
+  /** Overrides of the app's own strings (strings.ts). */
+  strings?: Partial<Record<StringKey, string>>;
 }
 
 export type ValidationResult = { ok: true; protocol: Protocol } | { ok: false; errors: string[] };
@@ -134,6 +140,9 @@ function crossReferenceErrors(protocol: Protocol): string[] {
   protocol.training?.trials.forEach((t, i) => {
     if (!clips.has(t.clip)) errors.push(`training.trials.${i}.clip: no clip "${t.clip}" in stimuli.clips`);
   });
+  errors.push(...placeholderMismatches(protocol.strings ?? {}));
+  const hz = protocol.environment?.refreshHz;
+  if (hz !== undefined && hz.min > hz.max) errors.push('environment.refreshHz.min: must not exceed max');
   if (procedure.type === 'staircase') {
     const p = procedure.params as StaircaseParams;
     if (p.minVal > p.maxVal) errors.push('procedure.params.minVal: must not exceed maxVal');

@@ -20,6 +20,9 @@ const TRIAL_FIELDS = [
   ['refreshHz', 'number?'], ['frames', 'integer'], ['droppedFrames', 'integer'], ['longestFrameMs', 'number?'],
   ['presentationMs', 'integer'], ['presentedAt', 'string'], ['respondedAt', 'string'], ['recruitment', 'string'],
   ['sessionId', 'string'], ['databaseSha256', 'string?'],
+  ['viewportWidth', 'integer?'], ['viewportHeight', 'integer?'], ['canvasWidthPx', 'integer?'], ['canvasHeightPx', 'integer?'],
+  ['fullscreen', 'boolean?'], ['fullscreenExits', 'integer?'], ['blurs', 'integer?'], ['hiddenCount', 'integer?'],
+  ['awayMs', 'integer?'], ['pausedMs', 'integer?'],
 ] as const satisfies readonly (readonly [keyof TrialRecord, FieldType])[];
 
 /** Compile-time check that the table names every field of TrialRecord exactly once. */
@@ -32,6 +35,11 @@ export const RESULT_COLUMNS: readonly (keyof TrialRecord)[] = TRIAL_FIELDS.map((
 /** Columns read back as numbers from CSV. */
 export const NUMERIC_COLUMNS: ReadonlySet<keyof TrialRecord> = new Set(
   TRIAL_FIELDS.filter(([, type]) => type.startsWith('integer') || type.startsWith('number')).map(([name]) => name),
+);
+
+/** Columns read back as booleans from CSV. */
+export const BOOLEAN_COLUMNS: ReadonlySet<keyof TrialRecord> = new Set(
+  TRIAL_FIELDS.filter(([, type]) => type === 'boolean?').map(([name]) => name),
 );
 
 /** Longest string a receiver accepts in one field (params and recruitment are JSON text). */

@@ -3,7 +3,7 @@
  * analysis page reads both back with `parseResults`.
  */
 import Papa from 'papaparse';
-import { NUMERIC_COLUMNS, RESULT_COLUMNS } from './record-schema.ts';
+import { BOOLEAN_COLUMNS, NUMERIC_COLUMNS, RESULT_COLUMNS } from './record-schema.ts';
 import type { TrialRecord } from './study-records.ts';
 import type { UploadBatch } from './upload-wire.ts';
 
@@ -42,7 +42,7 @@ export function parseResults(text: string): TrialRecord[] {
         const cell = cells[i] ?? '';
         const key = name as keyof TrialRecord;
         if (cell === '') record[name] = null;
-        else if (key === 'correct') record[name] = cell === 'true';
+        else if (BOOLEAN_COLUMNS.has(key)) record[name] = cell === 'true';
         else if (NUMERIC_COLUMNS.has(key)) record[name] = Number(cell);
         else record[name] = cell;
       });

@@ -5,6 +5,7 @@
  * current one plays.
  */
 import { CodecClient } from '../codec/codec-client.ts';
+import { AttentionMonitor } from './attention.ts';
 import { fetchLibraryIndex } from '../library/clip-library.ts';
 import { SkeletonView } from '../viewer/skeleton-view.ts';
 import { button, el, paragraphs } from './dom.ts';
@@ -17,7 +18,7 @@ import { loadProtocol } from './protocol-library.ts';
 import { download } from '../site/download.ts';
 import { toCsv, toJson } from './results-export.ts';
 import type { ResultsTransport } from './results-transport.ts';
-import type { SessionRecord } from './study-records.ts';
+import type { SessionRecord, TrialDisplay } from './study-records.ts';
 import { StudySession } from './study-session.ts';
 import { StudyStore } from './study-store.ts';
 import { STUDY_CSS } from './study-styles.ts';
@@ -25,6 +26,8 @@ import { CrowdView } from './stimulus-crowd-view.ts';
 import { LoadError, StimulusPreparer, type Stimulus } from './stimulus-preparer.ts';
 import { UploadSender } from './upload-sender.ts';
 import { plannedTestTrials, type TrialSpec } from './trial-plan.ts';
+import { runPreflight } from './preflight-screen.ts';
+import { DEFAULT_STRINGS, fill, studyStrings, type StudyStrings } from './strings.ts';
 import { trialControls, trialKind, type TrialResponse } from './trial-kinds/index.ts';
 import { wait, type ControlsContext, type TrialStage } from './trial-kinds/trial-kind.ts';
 
@@ -78,12 +81,12 @@ export async function startStudy(document: Document, options: StudyOptions): Pro
   document.head.append(style);
   document.body.replaceChildren(root);
   document.title = 'Study';
+  // The protocol's strings once it is loaded; its own loading errors are told in the defaults.
+  let strings: StudyStrings = DEFAULT_STRINGS;
   const fail = (error: unknown) => {
-    const advice = error instanceof LoadError
-      ? 'Check your internet connection and reload this page. If it keeps failing, contact the researcher.'
-      : null;
+    const advice = error instanceof LoadError ? strings.loadFailedAdvice : null;
     root.replaceChildren(el(document, 'div', { className: 'card' }, [
-      el(document, 'h1', { text: 'This study cannot start' }),
+      el(document, 'h1', { text: strings.cannotStartTitle }),
       el(document, 'p', { className: 'error', testId: 'study-error', text: error instanceof Error ? error.message : String(error) }),
       advice === null ? null : el(document, 'p', { className: 'muted', text: advice }),
     ]));
@@ -91,6 +94,7 @@ export async function startStudy(document: Document, options: StudyOptions): Pro
   try {
     if (!/^[A-Za-z0-9_.-]{1,128}$/.test(options.participant)) throw new Error('participant: the link needs &participant=<id> (letters, digits, _ . -)');
     const [{ protocol, hash, site }, manifest] = await Promise.all([loadProtocol(options.studyId), siteManifest()]);
+    strings = studyStrings(protocol.strings);
     const recruitment = Object.fromEntries((protocol.recruitment?.params ?? []).flatMap((name) => {
       const value = options.params.get(name);
       return value === null ? [] : [[name, value]];
@@ -108,6 +112,22 @@ export async function startStudy(document: Document, options: StudyOptions): Pro
       window.addEventListener('pagehide', () => void sender.flush());
     }
 
+    // Before consent and before the downloads: a machine the study cannot run on stops here.
+    const returnUrl = protocol.environment?.returnUrl;
+    const preflight = await runPreflight({
+      document,
+      root,
+      requirements: protocol.environment,
+      strings,
+      returnUrl: returnUrl === undefined ? undefined : fillRecruitment(returnUrl, recruitment),
+      refused: async (reasons, report) => {
+        await session.recordRefusal(reasons, report);
+        sender?.kick();
+      },
+    });
+    await session.recordEnvironment(preflight.report, preflight.verdict);
+    sender?.kick();
+
     const index = await fetchLibraryIndex();
     const preparer = new StimulusPreparer(new CodecClient(), protocol, index, site.database);
     const clipBytes = protocol.stimuli.clips.map((c) => index.clips.find((e) => e.id === c.file)?.stream?.bytes ?? null);
@@ -115,10 +135,10 @@ export async function startStudy(document: Document, options: StudyOptions): Pro
       { step: 'codec', bytes: manifest.codec?.bytes ?? null },
       { step: 'clips', bytes: clipBytes.every((b) => b !== null) ? clipBytes.reduce((a, b) => a! + b!, 0) : null },
       ...(preparer.needsDatabase() ? [{ step: 'database' as const, bytes: site.database?.bytes ?? null }] : []),
-    ]);
+    ], strings);
     await preparer.load((progress) => loading.update(progress));
 
-    const app = new StudyApp(document, root, session, preparer, options, sender);
+    const app = new StudyApp(document, root, session, preparer, options, sender, strings);
     // The constant condition lets a production build drop the hook's module entirely.
     if ((import.meta.env.DEV || import.meta.env.MODE === 'test') && options.automation) {
       const { installAutomation } = await import('./automation.ts');
@@ -128,6 +148,11 @@ export async function startStudy(document: Document, options: StudyOptions): Pro
   } catch (error) {
     fail(error);
   }
+}
+
+/** Fills `{PARAM}` placeholders of a protocol URL from the recruitment params. */
+function fillRecruitment(url: string, recruitment: Record<string, string>): string {
+  return url.replace(/\{([A-Za-z0-9_]+)\}/g, (_, name: string) => encodeURIComponent(recruitment[name] ?? ''));
 }
 
 /** Who receives this session's results: the hosting platform, the protocol's receiver, or nobody. */
@@ -151,6 +176,9 @@ class StudyApp {
   private readonly timer = new FrameTimer();
   private presentationToken = 0;
   private keyHandler: ((event: KeyboardEvent) => void) | null = null;
+  private readonly attention: AttentionMonitor;
+  /** The trial the attention counts belong to: they start afresh only when another trial is shown. */
+  private attentionTrial: string | null = null;
 
   constructor(
     private readonly document: Document,
@@ -159,7 +187,18 @@ class StudyApp {
     private readonly preparer: StimulusPreparer,
     private readonly options: StudyOptions,
     private readonly sender: UploadSender | null,
+    private readonly strings: StudyStrings,
   ) {
+    this.attention = new AttentionMonitor(document);
+    if (this.pausesOutsideFullscreen()) {
+      this.attention.onFullscreenExit(() => {
+        if (this.session.currentTrial() !== null) void this.render();
+      });
+      this.attention.onFullscreenReturn(() => {
+        this.attention.setPaused(false);
+        void this.render();
+      });
+    }
     this.canvas = el(document, 'canvas', { testId: 'study-canvas' });
     this.grey = el(document, 'div', { className: 'grey-card' });
     this.stageLabel = el(document, 'div', { className: 'stage-label' });
@@ -170,22 +209,34 @@ class StudyApp {
     return this.session.protocol;
   }
 
+  /** The protocol pauses the trials while the page is out of fullscreen. */
+  private pausesOutsideFullscreen(): boolean {
+    const env = this.protocol.environment;
+    return env !== undefined && env.fullscreen !== 'off' && env.pauseOutsideFullscreen;
+  }
+
   async render(): Promise<void> {
     this.live = null;
     this.presentationToken++;
     this.setKeys(null);
     const { phase } = this.session;
     const p = this.protocol;
-    if (phase === 'consent') {
+    const t = this.strings;
+    if (this.session.currentTrial() !== null && this.pausesOutsideFullscreen() && !this.attention.fullscreen) {
+      this.attention.setPaused(true);
+      this.page({ title: t.pausedTitle, paragraphs: [t.pausedFullscreen] }, [button(this.document, t.returnToFullscreen, 'resume-fullscreen', () => {
+        void this.document.documentElement.requestFullscreen().catch(() => undefined);
+      })]);
+    } else if (phase === 'consent') {
       this.page(p.consent, [button(this.document, p.consent.acceptLabel, 'consent-accept', () => this.act(() => this.session.acceptConsent()))]);
     } else if (phase === 'instructions') {
       const i = this.session.record.instructionPage;
       const last = i + 1 >= p.instructions.length;
-      this.page(p.instructions[i], [button(this.document, last ? 'Start' : 'Next', last ? 'start' : 'next', () => this.act(() => this.session.continue()))]);
+      this.page(p.instructions[i], [button(this.document, last ? t.start : t.next, last ? 'start' : 'next', () => this.act(() => this.session.continue()))]);
     } else if (phase === 'break') {
-      this.page({ title: 'Break', paragraphs: [p.breaks?.message ?? 'Take a short break.'] }, [button(this.document, 'Continue', 'next', () => this.act(() => this.session.continue()))]);
+      this.page({ title: t.breakTitle, paragraphs: [p.breaks?.message ?? t.breakMessage] }, [button(this.document, t.continue, 'next', () => this.act(() => this.session.continue()))]);
     } else if (phase === 'debrief' && p.debrief !== undefined) {
-      this.page(p.debrief, [button(this.document, 'Next', 'next', () => this.act(() => this.session.continue()))]);
+      this.page(p.debrief, [button(this.document, t.next, 'next', () => this.act(() => this.session.continue()))]);
     } else if (phase === 'completion') {
       await this.complete();
     } else {
@@ -216,17 +267,19 @@ class StudyApp {
     this.presentationToken++;
     this.live = null;
     this.root.replaceChildren(el(this.document, 'div', { className: 'card' }, [
-      el(this.document, 'h1', { text: 'The study stopped' }),
+      el(this.document, 'h1', { text: this.strings.stoppedTitle }),
       el(this.document, 'p', { className: 'error', testId: 'study-error', text: error instanceof Error ? error.message : String(error) }),
-      el(this.document, 'p', { className: 'muted', text: 'Your answers so far are saved. Reload the page to try again.' }),
+      el(this.document, 'p', { className: 'muted', text: this.strings.stoppedAdvice }),
     ]));
   }
 
   private progress(trial: TrialSpec): HTMLElement {
     const planned = plannedTestTrials({ protocol: this.protocol, participant: this.session.record.participant });
+    const t = this.strings;
+    const n = trial.index + 1;
     const label = trial.block === 'training'
-      ? `Practice ${trial.index + 1} of ${this.protocol.training?.trials.length ?? 0}`
-      : planned !== null ? `Trial ${trial.index + 1} of ${planned}` : `Trial ${trial.index + 1}`;
+      ? fill(t.practiceProgress, { n, total: this.protocol.training?.trials.length ?? 0 })
+      : planned !== null ? fill(t.trialProgress, { n, total: planned }) : fill(t.trialProgressOpen, { n });
     const fraction = trial.block === 'training' || planned === null ? null : trial.index / planned;
     return el(this.document, 'div', {}, [
       el(this.document, 'div', { className: 'muted', testId: 'progress', text: label }),
@@ -236,7 +289,7 @@ class StudyApp {
 
   private async showTrial(trial: TrialSpec): Promise<void> {
     const token = this.presentationToken;
-    const status = el(this.document, 'p', { className: 'muted', testId: 'trial-status', text: 'Preparing…' });
+    const status = el(this.document, 'p', { className: 'muted', testId: 'trial-status', text: this.strings.preparing });
     const controls = el(this.document, 'div', { className: 'controls' });
     this.grey.hidden = true;
     this.stageLabel.textContent = '';
@@ -249,6 +302,10 @@ class StudyApp {
     // Prepare the possible next trials while this one plays.
     for (const next of this.session.upcomingTrials()) void this.preparer.prepare(next).catch(() => undefined);
     status.textContent = '';
+    if (this.attentionTrial !== trial.id) {
+      this.attention.reset();
+      this.attentionTrial = trial.id;
+    }
     const presentedAt = new Date().toISOString();
     this.timer.start();
     let enabledAt = performance.now();
@@ -258,15 +315,18 @@ class StudyApp {
       const timing = this.timer.stop();
       const rtMs = performance.now() - enabledAt;
       this.act(async () => {
-        const record = await this.session.answer(trial, { response, rtMs, timing, presentedAt, cr: stimulus.test.cr, databaseSha256: stimulus.databaseSha256 });
+        const record = await this.session.answer(trial, {
+          response, rtMs, timing, presentedAt, cr: stimulus.test.cr, databaseSha256: stimulus.databaseSha256,
+          display: this.display(), attention: this.attention.current(),
+        });
         // Practice feedback (protocol training.feedback), shown after the answer is stored.
         if (record !== null && record.block === 'training' && record.correct !== null && this.protocol.training?.feedback === true) {
-          status.textContent = record.correct ? 'Correct: that was the original.' : 'Not quite: the other one was the original.';
+          status.textContent = record.correct ? this.strings.feedbackCorrect : this.strings.feedbackWrong;
           await wait(this.options.fast ? 0 : 1500);
         }
       });
     };
-    const context: ControlsContext = { document: this.document, protocol: this.protocol, setKeys: (handler) => this.setKeys(handler) };
+    const context: ControlsContext = { document: this.document, protocol: this.protocol, setKeys: (handler) => this.setKeys(handler), strings: this.strings };
     const { elements, enable } = trialControls(trial.kind, context, trial, submit);
     controls.append(...elements);
     this.live = { trial, sequence: this.session.record.answered, ready: false };
@@ -294,6 +354,19 @@ class StudyApp {
       },
       loopMs: () => ((this.protocol.presentation.loops ?? 1) * 1000 * stimulus.original.frameCount) / stimulus.fps,
       current: () => token === this.presentationToken,
+      strings: this.strings,
+    };
+  }
+
+  /** How the trial is shown right now: the window, the stage canvas in device px, fullscreen or not. */
+  private display(): TrialDisplay {
+    const win = this.document.defaultView!;
+    return {
+      viewportWidth: win.innerWidth,
+      viewportHeight: win.innerHeight,
+      canvasWidthPx: this.canvas.width,
+      canvasHeightPx: this.canvas.height,
+      fullscreen: this.attention.fullscreen,
     };
   }
 
@@ -312,36 +385,37 @@ class StudyApp {
     const d = this.document;
     const p = this.protocol;
     const records = await this.session.trials();
-    const status = el(d, 'p', { className: 'muted', testId: 'completion-status', text: 'Your answers are stored on this device.' });
+    const t = this.strings;
+    const status = el(d, 'p', { className: 'muted', testId: 'completion-status', text: t.storedHere });
     const fileBase = `${p.id}-${this.session.record.participant}`;
     const controls = el(d, 'div', { className: 'controls' }, [
-      button(d, 'Download CSV', 'export-csv', () => download(d, `${fileBase}.csv`, toCsv(records), 'text/csv')),
-      button(d, 'Download JSON', 'export-json', () => download(d, `${fileBase}.json`, toJson(records), 'application/json')),
+      button(d, t.downloadCsv, 'export-csv', () => download(d, `${fileBase}.csv`, toCsv(records), 'text/csv')),
+      button(d, t.downloadJson, 'export-json', () => download(d, `${fileBase}.json`, toJson(records), 'application/json')),
     ]);
-    this.root.replaceChildren(el(d, 'div', { className: 'card' }, [el(d, 'h1', { text: 'Done' }), el(d, 'p', { text: p.completion.message }), status, controls]));
+    this.root.replaceChildren(el(d, 'div', { className: 'card' }, [el(d, 'h1', { text: t.doneTitle }), el(d, 'p', { text: p.completion.message }), status, controls]));
     const recruitment = this.session.record.recruitment;
-    const redirectUrl = p.completion.redirectUrl?.replace(/\{([A-Za-z0-9_]+)\}/g, (_, name: string) => encodeURIComponent(recruitment[name] ?? ''));
+    const redirectUrl = p.completion.redirectUrl === undefined ? undefined : fillRecruitment(p.completion.redirectUrl, recruitment);
     const finish = () => {
       if (this.options.host !== undefined) this.options.host.finish(redirectUrl);
       else if (redirectUrl !== undefined) window.location.assign(redirectUrl);
     };
     const sender = this.sender;
     if (sender === null) return finish();
-    status.textContent = 'Sending your answers…';
+    status.textContent = t.sending;
     if (await sender.drain(COMPLETION_SEND_MS)) {
-      status.textContent = 'Your answers are stored and sent.';
+      status.textContent = t.sent;
       return finish();
     }
     const { pending, lastError, state } = sender.current();
     status.textContent = state === 'stopped'
-      ? `Your answers could not be sent (${lastError}). They are stored on this device: please download them and send the file to the researcher.`
-      : `${pending} of your answers are not sent yet (${lastError ?? 'still trying'}). Keep this page open and they will be sent; or download them and send the file to the researcher.`;
-    const onward = button(d, 'Continue', 'completion-continue', finish);
+      ? fill(t.sendStopped, { error: lastError ?? '' })
+      : fill(t.sendPending, { pending, error: lastError ?? t.stillTrying });
+    const onward = button(d, t.continue, 'completion-continue', finish);
     controls.append(onward);
     const stop = sender.onChange((now) => {
       if (now.pending === 0 && now.state === 'idle') {
         stop();
-        status.textContent = 'Your answers are stored and sent.';
+        status.textContent = t.sent;
         onward.remove();
         finish();
       }

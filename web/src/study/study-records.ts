@@ -1,4 +1,5 @@
 /** What a session stores: its state (one record) and one flat record per answered trial. */
+import type { EnvironmentReport } from './environment.ts';
 import type { PlanState, TrialBlock } from './trial-plan.ts';
 
 export type Phase = 'consent' | 'instructions' | 'training' | 'trials' | 'break' | 'debrief' | 'completion';
@@ -23,6 +24,31 @@ export interface SessionRecord {
   answered: number;
   /** When the first test trial was answered (ms since epoch); the time cap counts from here. */
   testStartedMs: number | null;
+  /** The machine as the first passed pre-flight measured it (environment.ts); absent before that. */
+  environment?: EnvironmentReport;
+}
+
+/** Where the participant's attention was during one trial (attention.ts), from its presentation to the answer. */
+export interface TrialAttention {
+  /** Times the page left fullscreen. */
+  fullscreenExits: number;
+  /** Times the window lost focus (another window or tab came to the front). */
+  blurs: number;
+  /** Times the page became hidden (visibilitychange). */
+  hiddenCount: number;
+  /** Total time the window was without focus or hidden, in ms. */
+  awayMs: number;
+  /** Total time the study was paused for being out of fullscreen, in ms. */
+  pausedMs: number;
+}
+
+/** How the trial was shown: the window in CSS px, the stage canvas in device px, fullscreen or not. */
+export interface TrialDisplay {
+  viewportWidth: number;
+  viewportHeight: number;
+  canvasWidthPx: number;
+  canvasHeightPx: number;
+  fullscreen: boolean;
 }
 
 /** Per-trial presentation timing from requestAnimationFrame. */
@@ -86,4 +112,15 @@ export interface TrialRecord {
   sessionId: string;
   /** SHA-256 (hex) of the primitive database the stimuli were encoded with, when the codec needs one. */
   databaseSha256: string | null;
+  /** TrialDisplay and TrialAttention, flattened; null in records from before they were kept. */
+  viewportWidth: number | null;
+  viewportHeight: number | null;
+  canvasWidthPx: number | null;
+  canvasHeightPx: number | null;
+  fullscreen: boolean | null;
+  fullscreenExits: number | null;
+  blurs: number | null;
+  hiddenCount: number | null;
+  awayMs: number | null;
+  pausedMs: number | null;
 }

@@ -6,9 +6,10 @@
  * twice (trial ids are stable, see trial-plan.ts).
  */
 import type { Protocol } from './protocol.ts';
-import type { FrameTiming, Phase, SessionRecord, TrialRecord } from './study-records.ts';
+import type { EnvironmentReport, PreflightVerdict } from './environment.ts';
+import type { FrameTiming, Phase, SessionRecord, TrialAttention, TrialDisplay, TrialRecord } from './study-records.ts';
 import type { OutboxEntry, StudyStore } from './study-store.ts';
-import type { SessionEventName } from './upload-wire.ts';
+import { eventRecordId, type SessionEventName } from './upload-wire.ts';
 import {
   advancePlan,
   initialPlanState,
@@ -42,6 +43,8 @@ export interface AnswerDetails {
   cr: number | null;
   /** SHA-256 of the primitive database the stimulus was encoded with, if the codec needs one. */
   databaseSha256: string | null;
+  display: TrialDisplay;
+  attention: TrialAttention;
 }
 
 export function sessionKeyOf(protocolId: string, participant: string): string {
@@ -118,6 +121,23 @@ export class StudySession {
       if (next !== null) out.set(`${next.id}:${next.clip}:${next.knobValue}`, next);
     }
     return [...out.values()];
+  }
+
+  /**
+   * The machine as the pre-flight found it, stored and queued for the receiver once per
+   * session (the first time it passes); later page loads of the session keep the first.
+   */
+  async recordEnvironment(report: EnvironmentReport, verdict: PreflightVerdict): Promise<void> {
+    if (this.state.environment !== undefined) return;
+    const next = { ...this.state, environment: report, updatedAt: new Date(this.now()).toISOString() };
+    await this.store.saveSession(next, this.queued(event('environment', next, next.updatedAt, { ...report, warnings: verdict.warnings })));
+    this.state = next;
+  }
+
+  /** A refused pre-flight, queued for the receiver (each refusal is its own record). */
+  async recordRefusal(reasons: readonly string[], report: EnvironmentReport): Promise<void> {
+    const at = new Date(this.now()).toISOString();
+    await this.store.saveSession(this.state, this.queued(event('preflight-refused', this.state, at, { reasons, environment: report })));
   }
 
   async acceptConsent(): Promise<void> {
@@ -254,18 +274,20 @@ export class StudySession {
       recruitment: JSON.stringify(this.state.recruitment),
       sessionId: this.state.sessionId,
       databaseSha256: details.databaseSha256,
+      ...details.display,
+      ...details.attention,
     };
   }
 }
 
-/** A session milestone's outbox entry; `started` sorts before every trial, `finished` after. */
-function event(name: SessionEventName, session: SessionRecord, at: string): OutboxEntry {
-  const recordId = `${session.sessionId}/${name}`;
+/** A session event's outbox entry; `started` and the pre-flight's sort before every trial, `finished` after. */
+function event(name: SessionEventName, session: SessionRecord, at: string, data?: Record<string, unknown>): OutboxEntry {
+  const recordId = eventRecordId(session.sessionId, name);
   return {
     recordId,
     sessionKey: session.sessionKey,
-    order: name === 'started' ? -1 : Number.MAX_SAFE_INTEGER,
-    record: { recordId, kind: 'event', event: name, at },
+    order: name === 'finished' ? Number.MAX_SAFE_INTEGER : -1,
+    record: { recordId, kind: 'event', event: name, at, ...(data === undefined ? {} : { data }) },
   };
 }
 

@@ -6,6 +6,10 @@ export const STUDY_CSS = `
 .study button { font: inherit; padding: 8px 18px; margin: 4px; border-radius: 6px; border: 1px solid #5b6270; background: #2b303b; color: inherit; cursor: pointer; }
 .study button:disabled { opacity: 0.4; cursor: default; }
 .study button.selected { background: #5b8def; border-color: #5b8def; }
+.study button.highlighted { outline: 2px solid #e8eaf0; outline-offset: 2px; }
+.study .scale-row.active > strong { text-decoration: underline; }
+.study .warning { color: #ffd27a; }
+.study .checks { list-style: none; padding: 0; }
 .study .progress { height: 6px; background: #2b2f38; border-radius: 3px; overflow: hidden; margin: 4px 0 12px; }
 .study .progress > div { height: 100%; background: #5b8def; }
 .study .stage { position: relative; height: 62vh; min-height: 320px; }

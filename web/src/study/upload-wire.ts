@@ -29,8 +29,31 @@ export interface SessionHeader {
   recruitment: Record<string, string>;
 }
 
-/** Session milestones a researcher needs to see even when no trial follows. */
-export type SessionEventName = 'started' | 'finished';
+/**
+ * Session events a researcher needs to see even when no trial follows: milestones, the
+ * machine the session ran on (its data is environment.ts's EnvironmentReport) and pre-flight
+ * refusals (their data names the reasons).
+ */
+export const SESSION_EVENTS = ['started', 'environment', 'preflight-refused', 'finished'] as const;
+export type SessionEventName = (typeof SESSION_EVENTS)[number];
+
+/** Events a session may send more than once (a participant refused, then retrying); each carries its own id. */
+const REPEATED_EVENTS: ReadonlySet<SessionEventName> = new Set(['preflight-refused']);
+
+/**
+ * An event's recordId: `<sessionId>/<event>` for the once-per-session events, so a receiver
+ * keeps one of each; `<sessionId>/<event>/<uuid>` for repeated ones.
+ */
+export function eventRecordId(sessionId: string, event: SessionEventName, unique?: string): string {
+  return REPEATED_EVENTS.has(event) ? `${sessionId}/${event}/${unique ?? crypto.randomUUID()}` : `${sessionId}/${event}`;
+}
+
+/** Why a received event's recordId is not the one its session and name give, or null when it is. */
+export function eventRecordIdProblem(sessionId: string, event: SessionEventName, recordId: string): string | null {
+  if (!REPEATED_EVENTS.has(event)) return recordId === `${sessionId}/${event}` ? null : `must be ${sessionId}/${event}`;
+  const prefix = `${sessionId}/${event}/`;
+  return recordId.startsWith(prefix) && /^[0-9a-f-]{36}$/.test(recordId.slice(prefix.length)) ? null : `must be ${prefix}<uuid>`;
+}
 
 export type OutboxRecord =
   | { recordId: string; kind: 'trial'; trial: TrialRecord }
@@ -93,7 +116,7 @@ export function uploadBatchSchema(): Record<string, unknown> {
               properties: {
                 recordId: ID,
                 kind: { const: 'event' },
-                event: { enum: ['started', 'finished'] },
+                event: { enum: [...SESSION_EVENTS] },
                 at: TIMESTAMP,
                 data: { type: 'object', maxProperties: 64 },
               },

@@ -21,11 +21,11 @@ export const twoAfc = {
     stage.showFigures(trial.referenceSide === 'left' ? pair : pair.reverse());
     return wait(stage.loopMs());
   },
-  controls({ document, protocol, setKeys }, _trial, submit) {
+  controls({ document, protocol, setKeys, strings }, _trial, submit) {
     const buttons = new ResponseButtons(document);
     const p = protocol.presentation;
-    const left = buttons.add(p.leftLabel ?? 'Left', 'choose-left', () => submit({ choice: 'left' }));
-    const right = buttons.add(p.rightLabel ?? 'Right', 'choose-right', () => submit({ choice: 'right' }));
+    const left = buttons.add(p.leftLabel ?? strings.left, 'choose-left', () => submit({ choice: 'left' }));
+    const right = buttons.add(p.rightLabel ?? strings.right, 'choose-right', () => submit({ choice: 'right' }));
     setKeys((event) => {
       if (event.key === 'ArrowLeft') left.click();
       if (event.key === 'ArrowRight') right.click();

@@ -1,12 +1,13 @@
 /**
  * BT.500 double-stimulus continuous quality scale: A, grey, B, grey, A*, grey, B* with the
  * original hidden at A or B (drawn per trial), then A and B are each rated on the scale and
- * "Next" submits the pair. Records both scores, which one was the reference, and the
+ * "Next" submits the pair (or with the keyboard: ↑/↓ row, ←/→ or a digit score, Enter). Records both scores, which one was the reference, and the
  * difference score (reference − test) the analysis averages.
  */
 import { button, el } from '../dom.ts';
 import type { SchemaType } from '../schema-type.ts';
 import { SCALE_SCHEMA, scaleValues } from './scale.ts';
+import { ScaleKeys } from './scale-keys.ts';
 import { procedureParams, ResponseButtons, UNSCORED, wait, type TrialKind } from './trial-kind.ts';
 
 export const DSCQS_PARAMS_SCHEMA = {
@@ -51,32 +52,50 @@ export const dscqs = {
       stage.showFigures([motion]);
       await wait(duration);
     }
-    stage.label('Rate A and B');
+    stage.label(stage.strings.rateBoth);
   },
-  controls({ document: d, protocol }, _trial, submit) {
+  controls({ document: d, protocol, setKeys, strings }, _trial, submit) {
     const { scale } = procedureParams(protocol, 'dscqs');
+    const values = scaleValues(scale);
     const buttons = new ResponseButtons(d);
     const chosen: { a: number | null; b: number | null } = { a: null, b: null };
     // Not among `buttons`: it enables once both A and B are rated, not with the scale.
-    const next = button(d, 'Next', 'next', () => {
+    const next = button(d, strings.next, 'next', () => {
       if (chosen.a !== null && chosen.b !== null) submit({ a: chosen.a, b: chosen.b });
     });
     next.disabled = true;
+    const rows = { a: [] as HTMLButtonElement[], b: [] as HTMLButtonElement[] };
     const row = (which: 'a' | 'b') => {
-      const rowButtons: HTMLButtonElement[] = [];
-      const cells = scaleValues(scale).map((value) => {
+      const cells = values.map((value) => {
         const label = scale.labels?.[value - scale.min] ? `${value} ${scale.labels[value - scale.min]}` : String(value);
         const b = buttons.add(label, `rate-${which}-${value}`, () => {
           chosen[which] = value;
-          for (const other of rowButtons) other.classList.toggle('selected', other === b);
+          for (const other of rows[which]) other.classList.toggle('selected', other === b);
           next.disabled = chosen.a === null || chosen.b === null;
         });
-        rowButtons.push(b);
+        rows[which].push(b);
         return b;
       });
-      return el(d, 'div', { className: 'scale-row' }, [el(d, 'strong', { text: which.toUpperCase() }), ...cells]);
+      return el(d, 'div', { className: 'scale-row', testId: `scale-row-${which}` }, [el(d, 'strong', { text: which.toUpperCase() }), ...cells]);
     };
-    return { elements: [row('a'), row('b'), next], enable: () => buttons.enable() };
+    const elements = [row('a'), row('b'), next];
+    // ↑/↓ pick the row (A first), ←/→ or a digit choose its score (a digit in A moves on to B), Enter is Next.
+    const keys = { a: new ScaleKeys(rows.a, values, true), b: new ScaleKeys(rows.b, values, true) };
+    let active: 'a' | 'b' = 'a';
+    const activate = (which: 'a' | 'b') => {
+      active = which;
+      for (const w of ['a', 'b'] as const) elements[w === 'a' ? 0 : 1].classList.toggle('active', w === which);
+    };
+    setKeys((event) => {
+      if (event.key === 'ArrowUp') activate('a');
+      else if (event.key === 'ArrowDown') activate('b');
+      else if (event.key === 'Enter') next.click();
+      else if (keys[active].key(event) && /^[0-9]$/.test(event.key) && active === 'a') activate('b');
+    });
+    return { elements, enable: () => {
+      buttons.enable();
+      activate('a');
+    } };
   },
   score(trial, { a, b }) {
     const [reference, test] = trial.referenceSide === 'A' ? [a, b] : [b, a];

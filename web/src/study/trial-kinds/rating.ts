@@ -1,10 +1,11 @@
 /**
  * Side-by-side rating (thesis ch. 3): the original next to the compressed clip, one score on
- * the procedure's scale (buttons, or digit keys for whole-number scores).
+ * the procedure's scale (buttons; or digit keys for whole-number scores, ←/→ and Enter for any).
  */
 import { el } from '../dom.ts';
 import type { SchemaType } from '../schema-type.ts';
 import { SCALE_SCHEMA, scaleValues } from './scale.ts';
+import { ScaleKeys } from './scale-keys.ts';
 import { procedureParams, ResponseButtons, UNSCORED, wait, type TrialKind } from './trial-kind.ts';
 
 export const RATING_PARAMS_SCHEMA = {
@@ -36,14 +37,15 @@ export const rating = {
   controls({ document: d, protocol, setKeys }, _trial, submit) {
     const { scale } = procedureParams(protocol, 'rating');
     const buttons = new ResponseButtons(d);
-    const row = el(d, 'div', { className: 'scale-row' }, scaleValues(scale).map((value) =>
-      buttons.add(String(value), `rate-${value}`, () => submit({ score: value })),
-    ));
-    // Digit keys pick the whole-number scores.
+    const values = scaleValues(scale);
+    const cells = values.map((value) => buttons.add(String(value), `rate-${value}`, () => submit({ score: value })));
+    // Digits answer with whole scores at once; ←/→ move over every score and Enter answers.
+    const keys = new ScaleKeys(cells, values, false);
     setKeys((event) => {
-      if (/^[0-9]$/.test(event.key)) d.querySelector<HTMLButtonElement>(`[data-testid="rate-${event.key}"]`)?.click();
+      if (event.key === 'Enter') keys.highlighted()?.click();
+      else keys.key(event);
     });
-    return { elements: [row], enable: () => buttons.enable() };
+    return { elements: [el(d, 'div', { className: 'scale-row' }, cells)], enable: () => buttons.enable() };
   },
   score: (_trial, { score }) => ({ ...UNSCORED, response: String(score), score }),
 } satisfies TrialKind<RatingResponse>;

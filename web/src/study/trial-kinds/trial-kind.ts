@@ -12,6 +12,7 @@ import type { Protocol } from '../protocol.ts';
 import type { ProcedureParams, ProcedureType } from '../protocol-schema.ts';
 import type { CrowdMember } from '../stimulus-crowd-view.ts';
 import type { Stimulus } from '../stimulus-preparer.ts';
+import type { StudyStrings } from '../strings.ts';
 import type { TrialRecord } from '../study-records.ts';
 import type { TrialSpec } from '../trial-plan.ts';
 
@@ -29,6 +30,8 @@ export interface TrialStage {
   loopMs(): number;
   /** False once the screen has moved on (an answer, an error), so a long presentation stops. */
   current(): boolean;
+  /** The app's strings with the protocol's overrides. */
+  strings: StudyStrings;
 }
 
 /** What a kind's controls may use of the page. */
@@ -37,6 +40,8 @@ export interface ControlsContext {
   protocol: Protocol;
   /** This trial's key handler; the app removes it when the screen changes. */
   setKeys(handler: (event: KeyboardEvent) => void): void;
+  /** The app's strings with the protocol's overrides (strings.ts). */
+  strings: StudyStrings;
 }
 
 export interface TrialControls {
