@@ -87,7 +87,8 @@ function trialOf(s: SessionHeader, sequence: number, over: Partial<TrialRecord> 
     longestFrameMs: 33.4, presentationMs: 500, presentedAt: `2026-03-01T09:0${sequence % 10}:00.000Z`,
     respondedAt: `2026-03-01T09:0${sequence % 10}:01.500Z`, recruitment: JSON.stringify(s.recruitment),
     sessionId: s.sessionId, databaseSha256: 'c3'.repeat(32), viewportWidth: 1280, viewportHeight: 720, canvasWidthPx: 1232,
-    canvasHeightPx: 446, fullscreen: true, fullscreenExits: 1, blurs: 2, hiddenCount: 1, awayMs: 1530, pausedMs: 0, ...over,
+    canvasHeightPx: 446, fullscreen: true, fullscreenExits: 1, blurs: 2, hiddenCount: 1, awayMs: 1530, pausedMs: 0,
+    assignedCondition: 'low', assignment: 'balanced', ...over,
   };
 }
 
@@ -205,7 +206,7 @@ describe('receiver', () => {
       {
         sessionId: first.sessionId, sessionKey: first.sessionKey, participant: 'r-twice', protocolId: first.protocolId,
         protocolHash: first.protocolHash, startedAt: first.startedAt, lastTrialAt: trialOf(first, 0).respondedAt,
-        trials: 1, finished: false, finishedAt: null, environment: null, refusals: [],
+        trials: 1, finished: false, finishedAt: null, environment: null, refusals: [], condition: null,
       },
     ]);
     const rows = parseResults(await (await get(server.origin, 'api/export.csv')).text()).filter((r) => r.participant === 'r-twice');

@@ -10,6 +10,7 @@
  */
 import { timingSafeEqual } from 'node:crypto';
 import Database from 'better-sqlite3';
+import { balancedChoice } from '../src/study/conditions.ts';
 import { toCsv, toJson } from '../src/study/results-export.ts';
 import type { TrialRecord } from '../src/study/study-records.ts';
 import { SESSION_EVENTS, type SessionHeader, type UploadAck, type UploadBatch } from '../src/study/upload-wire.ts';
@@ -36,6 +37,17 @@ const RECORDS_TABLE = (name: string) => `
     PRIMARY KEY (session_id, record_id)
   ) STRICT;`;
 
+/** Which condition group (conditions.ts) the receiver put each session in, for `balanced` assignment. */
+const ASSIGNMENTS_TABLE = `
+  CREATE TABLE assignments (
+    session_id TEXT PRIMARY KEY REFERENCES sessions (session_id),
+    protocol_id TEXT NOT NULL,
+    protocol_hash TEXT NOT NULL,
+    condition TEXT NOT NULL,
+    assigned_at TEXT NOT NULL
+  ) STRICT;
+  CREATE INDEX assignments_by_protocol ON assignments (protocol_id, protocol_hash);`;
+
 const SCHEMA = `
   CREATE TABLE sessions (
     session_id TEXT PRIMARY KEY,
@@ -53,20 +65,22 @@ const SCHEMA = `
   ) STRICT;
   ${RECORDS_TABLE('records')}
   CREATE INDEX records_by_session ON records (session_id, kind, sequence);
+  ${ASSIGNMENTS_TABLE}
 `;
 
 /**
  * Steps from each older version to the next, run in one transaction when a writer opens an
  * older file (a reader refuses it and names the version). 1 → 2: the pre-flight's
- * `environment` and `preflight-refused` events; SQLite cannot change a CHECK in place, so
- * the records table is copied into a new one.
+ * `environment` and `preflight-refused` events (SQLite cannot change a CHECK in place, so
+ * the records table is copied into a new one) and the condition assignments.
  */
 const MIGRATIONS: Record<number, string> = {
   1: `${RECORDS_TABLE('records_v2')}
       INSERT INTO records_v2 SELECT * FROM records;
       DROP TABLE records;
       ALTER TABLE records_v2 RENAME TO records;
-      CREATE INDEX records_by_session ON records (session_id, kind, sequence);`,
+      CREATE INDEX records_by_session ON records (session_id, kind, sequence);
+      ${ASSIGNMENTS_TABLE}`,
 };
 
 /** One row of `GET <prefix>api/sessions` and `study-data sessions`. */
@@ -80,6 +94,14 @@ export interface SessionSummary extends Omit<SessionHeader, 'recruitment'> {
   environment: Record<string, unknown> | null;
   /** Reason codes of every refused pre-flight, oldest first (environment.ts `PreflightCode`). */
   refusals: string[];
+  /** The condition group this receiver assigned the session (balanced assignment), or null. */
+  condition: string | null;
+}
+
+/** A protocol's groups and how long a silent, unfinished session keeps its slot (conditions.ts). */
+export interface BalancedGroups {
+  groups: readonly string[];
+  abandonAfterMs: number;
 }
 
 /** A batch the stored session refuses (HTTP 403); the transaction is rolled back. */
@@ -162,7 +184,8 @@ export class ResultsDb {
               (SELECT json_extract(body, '$.data') FROM records WHERE session_id = s.session_id AND kind = 'event'
                 AND event = 'environment' LIMIT 1) AS environment,
               (SELECT json_group_array(json(reasons)) FROM (SELECT json_extract(body, '$.data.reasons') AS reasons FROM records
-                WHERE session_id = s.session_id AND kind = 'event' AND event = 'preflight-refused' ORDER BY at)) AS refusals
+                WHERE session_id = s.session_id AND kind = 'event' AND event = 'preflight-refused' ORDER BY at)) AS refusals,
+              (SELECT condition FROM assignments WHERE session_id = s.session_id) AS condition
        FROM sessions s ORDER BY s.started_ms, s.session_id`,
     ).all() as (Omit<SessionSummary, 'finished' | 'environment' | 'refusals'> & { environment: string | null; refusals: string })[];
     return rows.map((r) => ({
@@ -171,6 +194,36 @@ export class ResultsDb {
       environment: r.environment === null ? null : (JSON.parse(r.environment) as Record<string, unknown>),
       refusals: (JSON.parse(r.refusals) as (string[] | null)[]).flatMap((reasons) => reasons ?? []),
     }));
+  }
+
+  /**
+   * The session's condition group: the one it has, or (first asked) the group with the fewest
+   * live sessions of this protocol, ties to the first declared (conditions.ts `balancedChoice`).
+   * A session is live once assigned until it finishes or has sent nothing for
+   * `abandonAfterMs`; finished ones count for good. One immediate transaction, so two
+   * participants consenting at once cannot both take the last place.
+   */
+  assign(session: SessionHeader, keySha256: Buffer, balanced: BalancedGroups, nowMs: number): string {
+    const at = new Date(nowMs).toISOString();
+    const cutoff = new Date(nowMs - balanced.abandonAfterMs).toISOString();
+    return this.db.transaction(() => {
+      this.admitSession(session, keySha256, at);
+      const known = this.statement(`SELECT condition FROM assignments WHERE session_id = ?`).get(session.sessionId) as { condition: string } | undefined;
+      if (known !== undefined) return known.condition;
+      const live = this.statement(
+        `SELECT a.condition AS condition, count(*) AS n FROM assignments a
+         WHERE a.protocol_id = @protocolId AND a.protocol_hash = @protocolHash AND (
+           a.assigned_at >= @cutoff
+           OR EXISTS (SELECT 1 FROM records r WHERE r.session_id = a.session_id
+                      AND (r.received_at >= @cutoff OR (r.kind = 'event' AND r.event = 'finished'))))
+         GROUP BY a.condition`,
+      ).all({ protocolId: session.protocolId, protocolHash: session.protocolHash, cutoff }) as { condition: string; n: number }[];
+      const condition = balancedChoice(balanced.groups, new Map(live.map((r) => [r.condition, r.n])));
+      this.statement(
+        `INSERT INTO assignments (session_id, protocol_id, protocol_hash, condition, assigned_at) VALUES (?, ?, ?, ?, ?)`,
+      ).run(session.sessionId, session.protocolId, session.protocolHash, condition, at);
+      return condition;
+    }).immediate();
   }
 
   /** The researcher's export, the same text as the participant-side download. */

@@ -13,8 +13,9 @@ import path from 'node:path';
 import fastifyRateLimit from '@fastify/rate-limit';
 import fastifyStatic from '@fastify/static';
 import Fastify, { type FastifyInstance, type FastifyReply, type FastifyRequest, type FastifyServerOptions } from 'fastify';
-import { eventRecordIdProblem, uploadBatchSchema, type UploadBatch } from '../src/study/upload-wire.ts';
-import { ResultsDb, SessionMismatch, type ExportFormat } from './results-db.ts';
+import { validateProtocol } from '../src/study/protocol.ts';
+import { assignRequestSchema, eventRecordIdProblem, uploadBatchSchema, type AssignAnswer, type AssignRequest, type UploadBatch } from '../src/study/upload-wire.ts';
+import { ResultsDb, SessionMismatch, type BalancedGroups, type ExportFormat } from './results-db.ts';
 
 export interface StudyServerLimits {
   /** Largest request body in bytes (413 above); a browser batch stays below 60 000. */
@@ -34,6 +35,8 @@ export interface StudyServerOptions {
   adminToken: string;
   limits?: Partial<StudyServerLimits>;
   logger?: FastifyServerOptions['logger'];
+  /** Wall clock in ms (default Date.now); tests move it past a protocol's abandon timeout. */
+  now?: () => number;
 }
 
 /** The receiver's refusal of a batch, before anything is stored. */
@@ -45,6 +48,9 @@ interface Refusal {
 /** Protocol id → the hashes this build serves it with, from site.json. */
 type ServedProtocols = ReadonlyMap<string, ReadonlySet<string>>;
 
+/** `<protocol id>\n<hash>` → its balanced condition groups, for the protocols that declare them. */
+type ServedConditions = ReadonlyMap<string, BalancedGroups>;
+
 /**
  * A Fastify app serving `dir` and receiving into `dbFile`; the caller listens. Closing the app
  * closes the database.
@@ -53,7 +59,8 @@ export async function createStudyServer(options: StudyServerOptions): Promise<Fa
   const prefix = normalisePrefix(options.prefix ?? '/');
   const limits = { ...DEFAULT_LIMITS, ...options.limits };
   if (options.adminToken === '') throw new Error('the admin token must not be empty');
-  const protocols = readServedProtocols(options.dir);
+  const { protocols, conditions } = readServedProtocols(options.dir);
+  const now = options.now ?? Date.now;
   refuseDbInside(options.dir, options.dbFile);
   const db = ResultsDb.open(options.dbFile);
   const adminHash = sha256(options.adminToken);
@@ -91,23 +98,20 @@ export async function createStudyServer(options: StudyServerOptions): Promise<Fa
     return reply.code(401).send({ error: 'this needs the admin token: Authorization: Bearer <token>' });
   };
 
+  // Per write key (a session), or per address before a session has one.
+  const rateLimit = {
+    max: limits.batchesPerMinute,
+    timeWindow: 60_000,
+    keyGenerator: (request: FastifyRequest) => request.headers.authorization ?? `ip ${request.ip}`,
+    errorResponseBuilder: (_request: FastifyRequest, context: { max: number; after: string }) =>
+      Object.assign(new Error(`more than ${context.max} batches a minute for this session; retry in ${context.after}`), {
+        statusCode: 429,
+      }),
+  };
+
   app.post(
     `${api}records`,
-    {
-      bodyLimit: limits.bodyBytes,
-      schema: { body: uploadBatchSchema() },
-      config: {
-        rateLimit: {
-          max: limits.batchesPerMinute,
-          timeWindow: 60_000,
-          keyGenerator: (request: FastifyRequest) => request.headers.authorization ?? `ip ${request.ip}`,
-          errorResponseBuilder: (_request: FastifyRequest, context: { max: number; after: string }) =>
-            Object.assign(new Error(`more than ${context.max} batches a minute for this session; retry in ${context.after}`), {
-              statusCode: 429,
-            }),
-        },
-      },
-    },
+    { bodyLimit: limits.bodyBytes, schema: { body: uploadBatchSchema() }, config: { rateLimit } },
     async (request, reply) => {
       const key = bearerToken(request);
       if (key === null) return reply.code(401).send({ error: 'Authorization: Bearer <write key> is missing' });
@@ -115,7 +119,28 @@ export async function createStudyServer(options: StudyServerOptions): Promise<Fa
       const refusal = refuseBatch(batch, protocols);
       if (refusal !== null) return reply.code(refusal.status).send({ error: refusal.error });
       try {
-        return db.storeBatch(batch, sha256(key), new Date().toISOString());
+        return db.storeBatch(batch, sha256(key), new Date(now()).toISOString());
+      } catch (error) {
+        if (error instanceof SessionMismatch) return reply.code(403).send({ error: error.message });
+        throw error;
+      }
+    },
+  );
+
+  app.post(
+    `${api}assign`,
+    { bodyLimit: 16 * 1024, schema: { body: assignRequestSchema() }, config: { rateLimit } },
+    async (request, reply) => {
+      const key = bearerToken(request);
+      if (key === null) return reply.code(401).send({ error: 'Authorization: Bearer <write key> is missing' });
+      const { session } = request.body as AssignRequest;
+      const refusal = refuseBatch({ version: 1, session, records: [] }, protocols);
+      if (refusal !== null) return reply.code(refusal.status).send({ error: refusal.error });
+      const balanced = conditions.get(`${session.protocolId}\n${session.protocolHash}`);
+      if (balanced === undefined) return reply.code(422).send({ error: `protocol ${JSON.stringify(session.protocolId)} has no balanced conditions` });
+      try {
+        const answer: AssignAnswer = { condition: db.assign(session, sha256(key), balanced, now()), method: 'balanced' };
+        return answer;
       } catch (error) {
         if (error instanceof SessionMismatch) return reply.code(403).send({ error: error.message });
         throw error;
@@ -211,8 +236,12 @@ function refuseBatch(batch: UploadBatch, protocols: ServedProtocols): Refusal | 
   return null;
 }
 
-/** The protocols of a study build, from its site.json; throws when `dir` is not one. */
-function readServedProtocols(dir: string): ServedProtocols {
+/**
+ * The protocols of a study build, from its site.json, and the balanced condition groups of
+ * those that declare them (from the protocol files the build wrote); throws when `dir` is not
+ * a build.
+ */
+function readServedProtocols(dir: string): { protocols: ServedProtocols; conditions: ServedConditions } {
   const file = path.join(dir, 'site.json');
   let site: { kind?: unknown; protocols?: unknown };
   try {
@@ -225,13 +254,30 @@ function readServedProtocols(dir: string): ServedProtocols {
     throw new Error(`${file} is not a study site manifest (kind "mocap-perception-lab-site" with a protocols list)`);
   }
   const protocols = new Map<string, Set<string>>();
-  for (const entry of site.protocols as { id?: unknown; hash?: unknown }[]) {
+  const conditions = new Map<string, BalancedGroups>();
+  for (const entry of site.protocols as { id?: unknown; hash?: unknown; file?: unknown }[]) {
     if (typeof entry?.id !== 'string' || typeof entry.hash !== 'string') {
       throw new Error(`${file}: every protocols[] entry needs a string id and hash`);
     }
     protocols.set(entry.id, (protocols.get(entry.id) ?? new Set()).add(entry.hash));
+    const balanced = typeof entry.file === 'string' ? balancedGroupsOf(path.join(dir, entry.file)) : null;
+    if (balanced !== null) conditions.set(`${entry.id}\n${entry.hash}`, balanced);
   }
-  return protocols;
+  return { protocols, conditions };
+}
+
+/** A protocol file's balanced groups, or null when it has none (or is not readable as a protocol: the page will say so). */
+function balancedGroupsOf(protocolFile: string): BalancedGroups | null {
+  let raw: unknown;
+  try {
+    raw = JSON.parse(readFileSync(protocolFile, 'utf8'));
+  } catch {
+    return null;
+  }
+  const result = validateProtocol(raw);
+  const conditions = result.ok ? result.protocol.conditions : undefined;
+  if (conditions === undefined || conditions.assignment !== 'balanced') return null;
+  return { groups: conditions.groups.map((g) => g.id), abandonAfterMs: conditions.abandonAfterMinutes * 60_000 };
 }
 
 /** A database inside the served folder would be downloadable by anyone. */

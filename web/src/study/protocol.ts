@@ -5,6 +5,7 @@
 import Ajv, { type ErrorObject } from 'ajv';
 import { sha256Hex } from '../site/sha256.ts';
 import { protocolSchema, type ProcedureParams, type ProcedureType } from './protocol-schema.ts';
+import { withOverrides, type Conditions } from './conditions.ts';
 import type { EnvironmentRequirements } from './environment.ts';
 import type { StaircaseParams } from './staircase.ts';
 import { placeholderMismatches, type StringKey } from './strings.ts';
@@ -78,6 +79,8 @@ export interface Protocol {
   environment?: EnvironmentRequirements;
   /** Overrides of the app's own strings (strings.ts). */
   strings?: Partial<Record<StringKey, string>>;
+  /** Between-subject conditions (conditions.ts). */
+  conditions?: Conditions;
 }
 
 export type ValidationResult = { ok: true; protocol: Protocol } | { ok: false; errors: string[] };
@@ -141,6 +144,13 @@ function crossReferenceErrors(protocol: Protocol): string[] {
     if (!clips.has(t.clip)) errors.push(`training.trials.${i}.clip: no clip "${t.clip}" in stimuli.clips`);
   });
   errors.push(...placeholderMismatches(protocol.strings ?? {}));
+  const groups = protocol.conditions?.groups ?? [];
+  unique(groups.map((g) => g.id), 'conditions.groups');
+  groups.forEach((group, i) => {
+    // Each group must make a valid protocol of its own; its problems are named under the group.
+    const result = validateProtocol(withOverrides(protocol, group.id));
+    if (!result.ok) errors.push(...result.errors.map((e) => `conditions.groups.${i} (${group.id}) → ${e}`));
+  });
   const hz = protocol.environment?.refreshHz;
   if (hz !== undefined && hz.min > hz.max) errors.push('environment.refreshHz.min: must not exceed max');
   if (procedure.type === 'staircase') {
@@ -165,4 +175,11 @@ export function canonicalJson(value: unknown): string {
 /** SHA-256 (hex) of the canonical JSON of the file as written (before defaults are filled). */
 export async function protocolHash(raw: unknown): Promise<string> {
   return sha256Hex(new TextEncoder().encode(canonicalJson(raw)));
+}
+
+/** The protocol as condition group `condition` runs it, defaults filled; validateProtocol checked every group already. */
+export function protocolForCondition(protocol: Protocol, condition: string): Protocol {
+  const result = validateProtocol(withOverrides(protocol, condition));
+  if (!result.ok) throw new Error(`${protocol.id}, condition ${condition}: ${result.errors.join('; ')}`);
+  return result.protocol;
 }

@@ -22,7 +22,7 @@ const TRIAL_FIELDS = [
   ['sessionId', 'string'], ['databaseSha256', 'string?'],
   ['viewportWidth', 'integer?'], ['viewportHeight', 'integer?'], ['canvasWidthPx', 'integer?'], ['canvasHeightPx', 'integer?'],
   ['fullscreen', 'boolean?'], ['fullscreenExits', 'integer?'], ['blurs', 'integer?'], ['hiddenCount', 'integer?'],
-  ['awayMs', 'integer?'], ['pausedMs', 'integer?'],
+  ['awayMs', 'integer?'], ['pausedMs', 'integer?'], ['assignedCondition', 'string?'], ['assignment', 'string?'],
 ] as const satisfies readonly (readonly [keyof TrialRecord, FieldType])[];
 
 /** Compile-time check that the table names every field of TrialRecord exactly once. */

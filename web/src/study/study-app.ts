@@ -12,7 +12,8 @@ import { button, el, paragraphs } from './dom.ts';
 import { FrameTimer } from './frame-timing.ts';
 import type { Page, Protocol } from './protocol.ts';
 import { siteManifest, siteUrl, type SiteManifest } from '../site/site-manifest.ts';
-import { httpTransport } from './http-transport.ts';
+import { hashAssignment, type Assignment } from './conditions.ts';
+import { httpAssign, httpTransport } from './http-transport.ts';
 import { LoadingScreen } from './loading-screen.ts';
 import { loadProtocol } from './protocol-library.ts';
 import { download } from '../site/download.ts';
@@ -101,7 +102,9 @@ export async function startStudy(document: Document, options: StudyOptions): Pro
     }));
     const transport = transportFor(manifest, protocol.upload, options.host);
     const store = await StudyStore.open();
-    const session = await StudySession.open(store, { protocol, protocolHash: hash, participant: options.participant, recruitment, uploads: transport !== null });
+    const session = await StudySession.open(store, {
+      protocol, protocolHash: hash, participant: options.participant, recruitment, uploads: transport !== null, assign: assignerFor(manifest, protocol),
+    });
     const sender = transport === null ? null : new UploadSender(store, () => session.record, transport(session.record));
     if (sender !== null) {
       // Answers left unsent by an earlier page go out now; a hidden or closing page sends what is pending once more.
@@ -153,6 +156,17 @@ export async function startStudy(document: Document, options: StudyOptions): Pro
 /** Fills `{PARAM}` placeholders of a protocol URL from the recruitment params. */
 function fillRecruitment(url: string, recruitment: Record<string, string>): string {
   return url.replace(/\{([A-Za-z0-9_]+)\}/g, (_, name: string) => encodeURIComponent(recruitment[name] ?? ''));
+}
+
+/**
+ * Who balances condition groups: the self-hosted receiver (`api/assign`, beside `api/records`),
+ * or, where there is none or it cannot answer, the hash rule (conditions.ts).
+ */
+function assignerFor(manifest: SiteManifest, protocol: Protocol): ((session: SessionRecord) => Promise<Assignment>) | undefined {
+  const { upload } = protocol;
+  if (manifest.receiver !== 'protocol' || upload === undefined) return undefined;
+  const url = new URL('assign', siteUrl(upload.url)).href;
+  return (session) => httpAssign(url, session).catch(() => hashAssignment(protocol, session.participant));
 }
 
 /** Who receives this session's results: the hosting platform, the protocol's receiver, or nobody. */

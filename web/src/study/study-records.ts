@@ -1,4 +1,5 @@
 /** What a session stores: its state (one record) and one flat record per answered trial. */
+import type { AssignmentMethod } from './conditions.ts';
 import type { EnvironmentReport } from './environment.ts';
 import type { PlanState, TrialBlock } from './trial-plan.ts';
 
@@ -26,6 +27,9 @@ export interface SessionRecord {
   testStartedMs: number | null;
   /** The machine as the first passed pre-flight measured it (environment.ts); absent before that. */
   environment?: EnvironmentReport;
+  /** The condition group (conditions.ts), assigned when consent is given; absent without conditions. */
+  condition?: string;
+  assignment?: AssignmentMethod;
 }
 
 /** Where the participant's attention was during one trial (attention.ts), from its presentation to the answer. */
@@ -123,4 +127,7 @@ export interface TrialRecord {
   hiddenCount: number | null;
   awayMs: number | null;
   pausedMs: number | null;
+  /** The session's condition group and how it was assigned (`balanced`, `hash`, `random`); null without conditions. */
+  assignedCondition: string | null;
+  assignment: string | null;
 }

@@ -5,7 +5,8 @@
  * is shown, so a reload resumes exactly where the participant was and nothing is recorded
  * twice (trial ids are stable, see trial-plan.ts).
  */
-import type { Protocol } from './protocol.ts';
+import { hashAssignment, randomAssignment, type Assignment } from './conditions.ts';
+import { protocolForCondition, type Protocol } from './protocol.ts';
 import type { EnvironmentReport, PreflightVerdict } from './environment.ts';
 import type { FrameTiming, Phase, SessionRecord, TrialAttention, TrialDisplay, TrialRecord } from './study-records.ts';
 import type { OutboxEntry, StudyStore } from './study-store.ts';
@@ -32,6 +33,11 @@ export interface SessionStart {
   uploads: boolean;
   /** Wall clock in ms; injectable so tests can run past a time cap. */
   now?: () => number;
+  /**
+   * Puts a new session in one of the protocol's condition groups when consent is given
+   * (the receiver's balancing, say); without it the protocol's rule runs here (conditions.ts).
+   */
+  assign?: (session: SessionRecord) => Promise<Assignment>;
 }
 
 export interface AnswerDetails {
@@ -54,10 +60,12 @@ export function sessionKeyOf(protocolId: string, participant: string): string {
 export class StudySession {
   private constructor(
     private readonly store: StudyStore,
-    private readonly ctx: PlanContext,
+    /** The protocol as this session runs it: its condition's once assigned. */
+    private ctx: PlanContext,
     private state: SessionRecord,
     private readonly now: () => number,
     private readonly uploads: boolean,
+    private readonly assign: ((session: SessionRecord) => Promise<Assignment>) | undefined,
   ) {}
 
   /** Resumes the session of this protocol and participant, or starts one. */
@@ -66,7 +74,10 @@ export class StudySession {
     const ctx = { protocol: start.protocol, participant: start.participant };
     const now = start.now ?? Date.now;
     const saved = await store.session(key);
-    if (saved !== undefined) return new StudySession(store, ctx, saved, now, start.uploads);
+    if (saved !== undefined) {
+      const protocol = saved.condition === undefined ? start.protocol : protocolForCondition(start.protocol, saved.condition);
+      return new StudySession(store, { ...ctx, protocol }, saved, now, start.uploads, start.assign);
+    }
     const createdAt = new Date(now()).toISOString();
     const fresh: SessionRecord = {
       sessionKey: key,
@@ -84,7 +95,7 @@ export class StudySession {
       answered: 0,
       testStartedMs: null,
     };
-    const session = new StudySession(store, ctx, fresh, now, start.uploads);
+    const session = new StudySession(store, ctx, fresh, now, start.uploads, start.assign);
     await store.saveSession(fresh, session.queued(event('started', fresh, createdAt)));
     return session;
   }
@@ -140,8 +151,16 @@ export class StudySession {
     await this.store.saveSession(this.state, this.queued(event('preflight-refused', this.state, at, { reasons, environment: report })));
   }
 
+  /** Consent given: a protocol with conditions puts the session in its group now, so only consenting sessions take a slot. */
   async acceptConsent(): Promise<void> {
-    if (this.state.phase === 'consent') await this.transition({ phase: 'instructions', instructionPage: 0 });
+    if (this.state.phase !== 'consent') return;
+    const { conditions } = this.ctx.protocol;
+    if (conditions === undefined || this.state.condition !== undefined) return this.transition({ phase: 'instructions', instructionPage: 0 });
+    const rule = conditions.assignment === 'random' ? randomAssignment(this.ctx.protocol) : hashAssignment(this.ctx.protocol, this.state.participant);
+    const { condition, method } = this.assign === undefined || conditions.assignment === 'random' ? rule : await this.assign(this.state);
+    const protocol = protocolForCondition(this.ctx.protocol, condition);
+    await this.transition({ phase: 'instructions', instructionPage: 0, condition, assignment: method, plan: initialPlanState(protocol) });
+    this.ctx = { ...this.ctx, protocol };
   }
 
   /** "Next"/"Start" on instruction, break and debrief pages. */
@@ -276,6 +295,8 @@ export class StudySession {
       databaseSha256: details.databaseSha256,
       ...details.display,
       ...details.attention,
+      assignedCondition: this.state.condition ?? null,
+      assignment: this.state.assignment ?? null,
     };
   }
 }

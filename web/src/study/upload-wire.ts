@@ -65,6 +65,21 @@ export interface UploadBatch {
   records: OutboxRecord[];
 }
 
+/**
+ * `POST <prefix>api/assign` (with the session's write key): the self-hosted receiver puts a
+ * consenting session of a protocol with `conditions` in a group (conditions.ts, `balanced`).
+ * Asking again answers the same group.
+ */
+export interface AssignRequest {
+  version: typeof WIRE_VERSION;
+  session: SessionHeader;
+}
+
+export interface AssignAnswer {
+  condition: string;
+  method: 'balanced';
+}
+
 /** The receiver's answer to a stored batch (HTTP 200): each recordId in one of the lists. */
 export interface UploadAck {
   stored: string[];
@@ -75,6 +90,33 @@ const ID = { type: 'string', minLength: 1, maxLength: 256 };
 const TEXT = { type: 'string', maxLength: MAX_FIELD_CHARS };
 const TIMESTAMP = { type: 'string', format: 'date-time', maxLength: 64 };
 
+function sessionHeaderSchema(): Record<string, unknown> {
+  return {
+    type: 'object',
+    additionalProperties: false,
+    required: ['sessionId', 'sessionKey', 'participant', 'protocolId', 'protocolHash', 'startedAt', 'recruitment'],
+    properties: {
+      sessionId: { type: 'string', pattern: '^[A-Za-z0-9-]{8,64}$' },
+      sessionKey: ID,
+      participant: { type: 'string', pattern: '^[A-Za-z0-9_.-]{1,128}$' },
+      protocolId: ID,
+      protocolHash: { type: 'string', pattern: '^[0-9a-f]{64}$' },
+      startedAt: TIMESTAMP,
+      recruitment: { type: 'object', maxProperties: 32, additionalProperties: TEXT },
+    },
+  };
+}
+
+/** JSON Schema (draft-07) of an AssignRequest. */
+export function assignRequestSchema(): Record<string, unknown> {
+  return {
+    type: 'object',
+    additionalProperties: false,
+    required: ['version', 'session'],
+    properties: { version: { const: WIRE_VERSION }, session: sessionHeaderSchema() },
+  };
+}
+
 /** JSON Schema (draft-07) of an UploadBatch. */
 export function uploadBatchSchema(): Record<string, unknown> {
   return {
@@ -83,20 +125,7 @@ export function uploadBatchSchema(): Record<string, unknown> {
     required: ['version', 'session', 'records'],
     properties: {
       version: { const: WIRE_VERSION },
-      session: {
-        type: 'object',
-        additionalProperties: false,
-        required: ['sessionId', 'sessionKey', 'participant', 'protocolId', 'protocolHash', 'startedAt', 'recruitment'],
-        properties: {
-          sessionId: { type: 'string', pattern: '^[A-Za-z0-9-]{8,64}$' },
-          sessionKey: ID,
-          participant: { type: 'string', pattern: '^[A-Za-z0-9_.-]{1,128}$' },
-          protocolId: ID,
-          protocolHash: { type: 'string', pattern: '^[0-9a-f]{64}$' },
-          startedAt: TIMESTAMP,
-          recruitment: { type: 'object', maxProperties: 32, additionalProperties: TEXT },
-        },
-      },
+      session: sessionHeaderSchema(),
       records: {
         type: 'array',
         minItems: 1,
