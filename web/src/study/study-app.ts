@@ -52,6 +52,8 @@ export interface StudyHost {
   transport(session: SessionRecord): ResultsTransport;
   /** Ends the study on the platform; `redirectUrl` is the protocol's, placeholders filled. */
   finish(redirectUrl: string | undefined): void;
+  /** Balances condition groups across the platform's participants (JATOS: its batch session data). */
+  assign?(session: SessionRecord, protocol: Protocol): Promise<Assignment>;
 }
 
 /** How long the completion page waits for the last answers to reach the receiver before it offers to go on. */
@@ -103,7 +105,7 @@ export async function startStudy(document: Document, options: StudyOptions): Pro
     const transport = transportFor(manifest, protocol.upload, options.host);
     const store = await StudyStore.open();
     const session = await StudySession.open(store, {
-      protocol, protocolHash: hash, participant: options.participant, recruitment, uploads: transport !== null, assign: assignerFor(manifest, protocol),
+      protocol, protocolHash: hash, participant: options.participant, recruitment, uploads: transport !== null, assign: assignerFor(manifest, protocol, options.host),
     });
     const sender = transport === null ? null : new UploadSender(store, () => session.record, transport(session.record));
     if (sender !== null) {
@@ -159,14 +161,17 @@ function fillRecruitment(url: string, recruitment: Record<string, string>): stri
 }
 
 /**
- * Who balances condition groups: the self-hosted receiver (`api/assign`, beside `api/records`),
- * or, where there is none or it cannot answer, the hash rule (conditions.ts).
+ * Who balances condition groups: the hosting platform, the self-hosted receiver (`api/assign`,
+ * beside `api/records`), or, where there is neither or it cannot answer, the hash rule
+ * (conditions.ts).
  */
-function assignerFor(manifest: SiteManifest, protocol: Protocol): ((session: SessionRecord) => Promise<Assignment>) | undefined {
+function assignerFor(manifest: SiteManifest, protocol: Protocol, host: StudyHost | undefined): ((session: SessionRecord) => Promise<Assignment>) | undefined {
+  const fallback = (session: SessionRecord) => hashAssignment(protocol, session.participant);
+  if (manifest.receiver === 'jatos' && host?.assign !== undefined) return (session) => host.assign!(session, protocol).catch(() => fallback(session));
   const { upload } = protocol;
   if (manifest.receiver !== 'protocol' || upload === undefined) return undefined;
   const url = new URL('assign', siteUrl(upload.url)).href;
-  return (session) => httpAssign(url, session).catch(() => hashAssignment(protocol, session.participant));
+  return (session) => httpAssign(url, session).catch(() => fallback(session));
 }
 
 /** Who receives this session's results: the hosting platform, the protocol's receiver, or nobody. */
