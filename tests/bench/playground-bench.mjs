@@ -6,12 +6,12 @@
  * page as ASF + AMC. Baseline in the same run: the same codec's encodeClip + decodeStream in
  * Node on the same clip and knob values (the codec work behind one picture), so
  * `latency / baseline` is what the page adds (bone data, transfer, clip build, render wait).
- * For `spiht` the page shows each knob position as a cut of one encode (embedded-cuts.ts), so
- * its latency is below that baseline; `dragEndToDirectEncodePictureMs` is the time from the
- * drag's last input to the direct encode's picture, which follows 200 ms after the knob rests.
- * `primitives` (~1 ms per frame) shows each knob position as a window of frames at the playhead
- * spliced into its previous whole-clip decode (window-preview.ts), then the direct encode the
- * same way: `picturesAreWindowPreviews` and its window lengths say so.
+ * While the knob moves the page shows approximations, then the direct encode 200 ms after the
+ * knob rests (`dragEndToDirectEncodePictureMs`: the drag's last input to that picture): a codec
+ * whose whole-clip picture is too slow (on this clip all of them) shows a window of frames at the
+ * playhead spliced into its previous whole-clip picture (window-preview.ts), `spiht` as a cut of
+ * one encode (embedded-cuts.ts) decoded in that window only: `picturesAreWindowPreviews` with
+ * the last window's length, `picturesAreCutsOfOneEncode`. Their latency is below the baseline.
  * The browser's frame interval (`renderFrameIntervalMs`, SwiftShader on the CPU here) bounds
  * every latency from below: a picture waits for the next frame and then renders in it.
  * `pictureFloorMedianMs` measures that floor: the viewer handed the motion it already shows
@@ -258,14 +258,15 @@ async function main() {
         // encode follows once it rests.
         const shownAs = document.querySelector('[data-testid=status]').textContent;
         const windowFrames = /preview of frames (\d+)–(\d+)/.exec(shownAs);
+        const cut = shownAs.includes('cut of one encode');
         let exact;
-        if (hook.exactLatency !== undefined && (shownAs.includes('cut of one encode') || windowFrames !== null)) {
+        if (hook.exactLatency !== undefined && (cut || windowFrames !== null)) {
           const given = performance.now() + 120_000;
           while ((hook.exactLatency()?.count ?? 0) < 1 && performance.now() < given) await new Promise((r) => setTimeout(r, 5));
           exact = hook.exactLatency();
         }
         const windowLength = windowFrames ? Number(windowFrames[2]) - Number(windowFrames[1]) + 1 : undefined;
-        return { single, workerRoundTrip, dragLastMs: after.lastMs, knobs, exact, windowLength };
+        return { single, workerRoundTrip, dragLastMs: after.lastMs, knobs, cut, exact, windowLength };
       }, MOVES);
       const knobName = await page.locator('#knob-label').textContent();
       const baselineMs = await nodeBaseline(asf, amc, codec, run.knobs.map((k) => ({ [knobName]: k })), databaseFile);
@@ -280,10 +281,9 @@ async function main() {
         nodeEncodeDecodeMedianMs: round(baselineMs),
         ratioToNodeEncodeDecode: round(run.single.medianMs / baselineMs),
         under100ms: run.single.medianMs < 100,
-        ...(run.exact && run.windowLength === undefined ? { picturesAreCutsOfOneEncode: true, dragEndToDirectEncodePictureMs: round(run.exact.lastMs) } : {}),
-        ...(run.exact && run.windowLength !== undefined
-          ? { picturesAreWindowPreviews: true, lastWindowFrames: run.windowLength, dragEndToDirectEncodePictureMs: round(run.exact.lastMs) }
-          : {}),
+        ...(run.cut ? { picturesAreCutsOfOneEncode: true } : {}),
+        ...(run.windowLength !== undefined ? { picturesAreWindowPreviews: true, lastWindowFrames: run.windowLength } : {}),
+        ...(run.exact ? { dragEndToDirectEncodePictureMs: round(run.exact.lastMs) } : {}),
       };
       console.error(`${codec}: ${JSON.stringify(results[codec])}`);
     }

@@ -1,8 +1,9 @@
 /**
- * The window preview of slow encodes (web/src/codec/window-preview.ts) on the real WASM build
- * and a real clip: `Clip.slice` / `Clip.spliceFrames` and their typed errors, a `primitives`
- * window spliced into the previous whole-clip decode (outside the window the previous decode,
- * inside a direct encode + decode of the window alone), and the measured-speed rule.
+ * The window preview (web/src/codec/window-preview.ts) on the real WASM build and a real clip:
+ * `Clip.slice` / `Clip.spliceFrames` and their typed errors, a `primitives` window encoded and
+ * decoded alone, a `spiht` cut decoded only where the window is (exactly the cut's frames
+ * there), and the measured-speed rule. The page's splice of a window is
+ * tests/unit/playground-window-picture.test.ts.
  */
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
@@ -13,9 +14,10 @@ import * as wasm from '../../wasm/pkg/mocap_codec.js';
 import type { CodecModule } from '../../web/src/codec/wasm-codec.ts';
 import {
   MAX_WINDOW_SECONDS,
-  SLOW_ENCODE_MS,
-  WINDOW_ENCODE_BUDGET_MS,
+  MIN_WINDOW_SECONDS,
+  PICTURE_BUDGET_MS,
   WindowPreviews,
+  decodeStreamWindow,
   decodeWindow,
   windowAround,
 } from '../../web/src/codec/window-preview.ts';
@@ -30,20 +32,26 @@ beforeAll(() => {
 });
 
 describe('the window rule', () => {
-  it('previews only codecs measured slower than the budget, in a window sized by their speed', () => {
+  it('previews only codecs whose measured whole-clip picture is over the budget, in a window sized by their speed', () => {
     const previews = new WindowPreviews();
     expect(previews.window('clip', 'primitives', 5000, 120, 2000)).toBeUndefined(); // not measured yet
-    previews.noteEncode('clip', 'wavelet', 5000, 66);
-    expect(previews.window('clip', 'wavelet', 5000, 120, 2000)).toBeUndefined();
-    previews.noteEncode('clip', 'primitives', 5000, 4500);
-    const slow = previews.window('clip', 'primitives', 5000, 120, 2000);
-    expect(slow?.frameCount).toBe(Math.round(WINDOW_ENCODE_BUDGET_MS / 0.9));
-    expect(slow!.firstFrame).toBeLessThanOrEqual(2000);
-    expect(slow!.firstFrame + slow!.frameCount).toBeGreaterThan(2000);
-    // Faster per frame (a larger Et): a longer window, up to MAX_WINDOW_SECONDS.
-    previews.noteEncode('clip', 'primitives', 300, 18); // 0.06 ms per frame: 300 ms for the clip
-    expect(0.06 * 5000).toBeGreaterThan(SLOW_ENCODE_MS);
-    expect(previews.window('clip', 'primitives', 5000, 120, 2000)?.frameCount).toBe(MAX_WINDOW_SECONDS * 120);
+    previews.notePicture('clip', 'wavelet', 500, PICTURE_BUDGET_MS * 0.9); // a short clip pictured whole in time
+    expect(previews.window('clip', 'wavelet', 500, 120, 200)).toBeUndefined();
+    previews.notePicture('clip', 'wavelet', 500, PICTURE_BUDGET_MS * 1.5); // over, but a window would be 2/3 of the clip
+    expect(previews.window('clip', 'wavelet', 500, 120, 200)).toBeUndefined();
+    previews.notePicture('clip', 'wavelet', 5000, 250); // 0.05 ms per frame: the window budget buys 400 frames, capped
+    expect(previews.window('clip', 'wavelet', 5000, 120, 2000)?.frameCount).toBe(MAX_WINDOW_SECONDS * 120);
+    previews.notePicture('clip', 'spiht', 5000, 100); // 0.02 ms per frame
+    const spiht = previews.window('clip', 'spiht', 5000, 120, 2000);
+    expect(spiht?.frameCount).toBe(MAX_WINDOW_SECONDS * 120);
+    expect(spiht!.firstFrame).toBeLessThanOrEqual(2000);
+    expect(spiht!.firstFrame + spiht!.frameCount).toBeGreaterThan(2000);
+    // A window's own measurement sizes the next: 0.1 ms per frame buys budget / 0.1 frames.
+    previews.notePicture('clip', 'spiht', 300, 30);
+    expect(previews.window('clip', 'spiht', 5000, 120, 2000)?.frameCount).toBe(Math.round(PICTURE_BUDGET_MS / 0.1));
+    // Slower than the budget allows even a short window: the shortest one.
+    previews.notePicture('clip', 'primitives', 5000, 4500);
+    expect(previews.window('clip', 'primitives', 5000, 120, 2000)?.frameCount).toBe(MIN_WINDOW_SECONDS * 120);
     previews.release('clip');
     expect(previews.window('clip', 'primitives', 5000, 120, 2000)).toBeUndefined();
   });
@@ -99,30 +107,45 @@ describe.skipIf(!hasMocapData)('slice, splice and a primitives window on 02_01',
     expect(() => clip.slice(-1, 10)).toThrow(/does not fit/);
   });
 
-  it('shows a primitives window inside the previous decode: outside it that decode, inside a direct encode of the window', () => {
-    const perFrame = clip.jointCount * 3;
-    const previous = wasm.decodeStream(wasm.encodeClip(clip, 'primitives', JSON.stringify({ et: 0.01 })));
+  it('encodes a primitives window alone: its decode and figures are those of a direct encode of the window', () => {
     const window = { firstFrame: 150, frameCount: 100 };
     const params = { et: 0.2 };
-    const preview = decodeWindow(module, clip, previous, 'primitives', params, window);
+    const preview = decodeWindow(module, clip, 'primitives', params, window);
     const part = clip.slice(window.firstFrame, window.frameCount);
     const direct = wasm.decodeStream(wasm.encodeClip(part, 'primitives', JSON.stringify(params)));
     try {
-      expect(preview.spliced.frameCount).toBe(clip.frameCount);
-      const [shown, before, inside] = [preview.spliced.positionsCm(), previous.positionsCm(), direct.positionsCm()];
-      const [from, to] = [window.firstFrame * perFrame, (window.firstFrame + window.frameCount) * perFrame];
-      expect(shown.slice(0, from)).toEqual(before.slice(0, from));
-      expect(shown.slice(to)).toEqual(before.slice(to));
-      expect(shown.slice(from, to)).toEqual(inside);
-      expect(inside).not.toEqual(before.slice(from, to)); // the new Et shows where the window is
-      // The window's own figures, from its own stream.
+      expect(preview.decoded.frameCount).toBe(window.frameCount);
+      expect(preview.decoded.positionsCm()).toEqual(direct.positionsCm());
       const report = JSON.parse(part.errorAgainst(direct)) as { pos_err_mean_cm: number };
       expect(preview.figures).toMatchObject(window);
       expect(preview.figures.errMeanCm).toBeCloseTo(report.pos_err_mean_cm, 9);
       expect(preview.stream).toEqual(wasm.encodeClip(part, 'primitives', JSON.stringify(params)));
       expect(preview.figures.cr).toBeGreaterThan(1);
     } finally {
-      for (const c of [previous, preview.spliced, part, direct]) c.free();
+      for (const c of [preview.decoded, part, direct]) c.free();
+    }
+  });
+
+  it('decodes a spiht cut only where the window is: whole segments, exactly the frames of the cut there', () => {
+    const perFrame = clip.jointCount * 3;
+    const cut = wasm.truncateStreamToParams(wasm.encodeClip(clip, 'spiht', JSON.stringify({ cr: 4 })), JSON.stringify({ cr: 40 }));
+    const whole = wasm.decodeStream(cut);
+    const preview = decodeStreamWindow(module, clip, cut, { firstFrame: 140, frameCount: 20 });
+    try {
+      // 128-frame segments: frames 140–159 lie in the second, 128–255.
+      expect(preview.figures).toMatchObject({ firstFrame: 128, frameCount: 128, encodeMs: 0 });
+      expect(preview.decoded.positionsCm()).toEqual(whole.positionsCm().slice(128 * perFrame, 256 * perFrame));
+      expect(preview.stream).toBe(cut);
+      const part = clip.slice(128, 128);
+      const errors = JSON.parse(part.errorAgainst(preview.decoded)) as { pos_err_mean_cm: number; pos_err_max_cm: number };
+      part.free();
+      expect(preview.figures.errMeanCm).toBe(errors.pos_err_mean_cm);
+      expect(preview.figures.errMaxCm).toBe(errors.pos_err_max_cm);
+      expect(preview.figures.cr).toBeGreaterThan(20);
+      expect(preview.figures.cr).toBeLessThan(80);
+    } finally {
+      whole.free();
+      preview.decoded.free();
     }
   });
 });

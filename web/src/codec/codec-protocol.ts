@@ -63,9 +63,9 @@ export type CodecRequestBody =
    * Encode + decode only, no error report: the fast path to a new picture while tuning. With
    * `embeddedCut`, a `spiht` picture may come from one cached encode cut to the knob's rate
    * (`truncateStreamToParams`) instead of a direct encode; the answer says so in `cut`. With
-   * `previewFrame` (the playhead), a codec too slow to encode the whole clip per knob position
-   * encodes only a window of frames there, spliced into the previous whole-clip decode
-   * (window-preview.ts); the answer says so in `window`.
+   * `previewFrame` (the playhead), a codec too slow to picture the whole clip per knob position
+   * encodes only a window of frames there and answers with that window alone, which the page
+   * splices into the picture it holds (window-preview.ts); the answer says so in `window`.
    */
   | {
       kind: 'decode';
@@ -120,7 +120,7 @@ export interface CodecAnswers {
   releaseClip: null;
   blend: BlendAnswer;
   evaluate: { report: EvaluationReport; decoded: SkeletonMotion; stream: Uint8Array };
-  /** With `window`, `stream` is the window's stream and `decoded` the spliced whole clip. */
+  /** With `window`, `stream` is the window's stream and `decoded` the window's frames only. */
   decode: { decoded: SkeletonMotion; stream: Uint8Array; cut?: boolean; window?: WindowFigures };
   bitAllocation: BitAllocation;
   measure: EvaluationReport;

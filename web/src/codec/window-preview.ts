@@ -1,32 +1,31 @@
 /**
- * Worker side: a window preview for codecs too slow to encode a whole clip per knob position
- * (`primitives` costs ~1 ms per frame in WASM, ~5 s on a 5 000-frame clip). While the knob
- * moves, only a window of frames around the playhead is encoded and decoded (`Clip.slice`),
- * and that decode is spliced (`Clip.spliceFrames`) into the previous whole-clip decode of the
- * same codec — or the original where there is none — so the viewer still gets a whole clip and
- * shows the new knob value where the user is looking. The page runs the full encode once the
- * knob rests, as it does after a `spiht` cut.
+ * Worker side: a window preview for codecs whose whole-clip picture is too slow for a moving
+ * knob. On a 5 000-frame clip a whole-clip picture costs the worker 100–350 ms for `wavelet`,
+ * `spiht` (even as a cut: the decode and the bone data alone are ~100 ms) and `lossless`, and
+ * seconds for `primitives`. While the knob moves, only a window of frames around the playhead is
+ * encoded and decoded (`Clip.slice`), and only that window's bone data goes to the page, which
+ * splices it into the picture it holds (`spliceMotion`, motion-animation.ts). The page runs the
+ * full encode once the knob rests, as it does after a `spiht` cut.
  *
- * The rule is per codec and clip, from measured speed: the newest real encode (full or window)
- * gives ms per frame; a codec whose whole-clip encode would take longer than SLOW_ENCODE_MS is
- * previewed. Without a measurement the clip is encoded whole, which provides the measurement.
+ * The rule is per codec and clip, from measured speed: the newest picture (whole clip or
+ * window) gives the worker's ms per frame for a picture — encode or cut, decode, bone data and,
+ * for a window, its figures. A codec whose whole-clip picture would take longer than
+ * PICTURE_BUDGET_MS is previewed, in a window of about that time, unless that window would be
+ * half the clip or more. Without a measurement the clip is coded whole, which provides the
+ * measurement.
  */
 import type { CodecModule, CodecParams, EvaluationReport, WasmClip } from './wasm-codec.ts';
+import type { ErrorReport } from './boundary-types.ts';
 import type { WindowFigures } from './codec-protocol.ts';
 
 /**
- * Whole-clip encodes above this are previewed. wavelet and lossless take 60–130 ms on the
- * benchmark's 5 000 frames (the worker's round trip ~60–210 ms) and stay direct; primitives
- * takes 0.2–5 s depending on Et.
+ * Worker time a picture may take while the knob moves. The issue's target is a picture 100 ms
+ * after the slider moves; the wait for the next display frame and its render take ~65–80 ms on
+ * SwiftShader with two busy cores (bench:playground, `pictureFloorMedianMs`), which leaves about
+ * this much for the worker. At ~0.06 ms per frame (wavelet) the window reaches
+ * MAX_WINDOW_SECONDS; at primitives' slowest (~1 ms per frame) it is MIN_WINDOW_SECONDS.
  */
-export const SLOW_ENCODE_MS = 250;
-/**
- * Encode time a window may take. The issue's target is a picture 100 ms after the slider
- * moves; bone data for 5 000 frames (~25 ms), the transfer and the wait for the next display
- * frame take the rest. At primitives' slowest (~0.9 ms per frame, Et = 0.01) that is ~65
- * frames; at Et = 0.5 (~0.05 ms per frame) the window reaches MAX_WINDOW_SECONDS.
- */
-export const WINDOW_ENCODE_BUDGET_MS = 60;
+export const PICTURE_BUDGET_MS = 20;
 /** Shortest window: under a quarter second the preview shows too little motion to judge. */
 export const MIN_WINDOW_SECONDS = 0.25;
 /** Longest window: 2.5 s (300 frames at 120 fps) is enough to judge while dragging. */
@@ -48,33 +47,22 @@ export function windowAround(playhead: number, frames: number, clipFrames: numbe
 }
 
 export interface WindowDecode {
-  /** The whole clip: the window's decode inside `base`. The caller frees it. */
-  spliced: WasmClip;
+  /** The window's frames alone, decoded. The caller frees it. */
+  decoded: WasmClip;
   stream: Uint8Array;
   figures: WindowFigures;
 }
 
-/**
- * Encodes and decodes `window` of `clip` alone and splices that decode into `base` (a decode of
- * the whole clip, or the clip itself). The figures are the window's, measured on its own stream.
- */
-export function decodeWindow(
-  module: CodecModule,
-  clip: WasmClip,
-  base: WasmClip,
-  codec: string,
-  params: CodecParams,
-  window: FrameWindow,
-): WindowDecode {
+/** Encodes and decodes `window` of `clip` alone; the figures are the window's, measured on its own stream. */
+export function decodeWindow(module: CodecModule, clip: WasmClip, codec: string, params: CodecParams, window: FrameWindow): WindowDecode {
   const part = clip.slice(window.firstFrame, window.frameCount);
   try {
     const started = performance.now();
     const stream = module.encodeClip(part, codec, JSON.stringify(params));
     const encodeMs = performance.now() - started;
     const decoded = module.decodeStream(stream);
-    const decodeMs = performance.now() - started - encodeMs;
     try {
-      const spliced = base.spliceFrames(decoded, window.firstFrame);
+      const decodeMs = performance.now() - started - encodeMs;
       const measured = JSON.parse(module.measureDecoded(part, codec, JSON.stringify(params), stream, decoded, encodeMs, decodeMs)) as EvaluationReport;
       const figures: WindowFigures = {
         ...window,
@@ -84,30 +72,87 @@ export function decodeWindow(
         errMaxCm: measured.pos_err_max_cm,
         encodeMs,
       };
-      return { spliced, stream, figures };
-    } finally {
+      return { decoded, stream, figures };
+    } catch (error) {
       decoded.free();
+      throw error;
     }
   } finally {
     part.free();
   }
 }
 
-/** Measured encode speed per clip and codec, and the windows it calls for. */
+/**
+ * The frames of `stream` (an encode of `clip` whose segments decode alone, e.g. a `spiht` cut)
+ * that `window` touches: those segments decoded and nothing else, so a cut costs no encode and
+ * shows exactly the cut's frames there. The window grows to whole segments; its figures are
+ * those segments' own (payload bytes, errors against the clip's same frames).
+ */
+export function decodeStreamWindow(module: CodecModule, clip: WasmClip, stream: Uint8Array, window: FrameWindow): WindowDecode {
+  const decoder = new module.StreamDecoder(stream);
+  try {
+    const end = window.firstFrame + window.frameCount;
+    const segments = Array.from({ length: decoder.segmentCount }, (_, i) => i).filter((i) => {
+      const first = decoder.segmentFirstFrame(i)!;
+      return first < end && first + decoder.segmentFrameCount(i)! > window.firstFrame;
+    });
+    const firstFrame = decoder.segmentFirstFrame(segments[0])!;
+    const last = segments[segments.length - 1];
+    const frameCount = decoder.segmentFirstFrame(last)! + decoder.segmentFrameCount(last)! - firstFrame;
+    const channels = decoder.channelCount;
+    // Samples of the whole clip's length, filled only where the window is: toClip wants a whole stream's.
+    const samples = new Float32Array(decoder.frameCount * channels);
+    let bytes = 0;
+    for (const i of segments) {
+      const offset = decoder.segmentOffset(i)!;
+      const length = decoder.segmentLength(i)!;
+      samples.set(decoder.decodeSegment(i, stream.subarray(offset, offset + length)), decoder.segmentFirstFrame(i)! * channels);
+      bytes += length;
+    }
+    const whole = decoder.toClip(samples);
+    const decoded = whole.slice(firstFrame, frameCount);
+    whole.free();
+    const part = clip.slice(firstFrame, frameCount);
+    try {
+      const errors = JSON.parse(part.errorAgainst(decoded)) as ErrorReport;
+      const seconds = frameCount / clip.frameRate;
+      const figures: WindowFigures = {
+        firstFrame,
+        frameCount,
+        cr: (channels * frameCount * 4) / bytes,
+        kbps: (bytes * 8) / 1000 / seconds,
+        errMeanCm: errors.pos_err_mean_cm,
+        errMaxCm: errors.pos_err_max_cm,
+        encodeMs: 0,
+      };
+      return { decoded, stream, figures };
+    } catch (error) {
+      decoded.free();
+      throw error;
+    } finally {
+      part.free();
+    }
+  } finally {
+    decoder.free();
+  }
+}
+
+/** Measured picture speed per clip and codec, and the windows it calls for. */
 export class WindowPreviews {
   private readonly msPerFrame = new Map<string, number>();
 
-  /** Records a real encode (not a cut) of `frames` frames that took `encodeMs`. */
-  noteEncode(clipKey: string, codec: string, frames: number, encodeMs: number): void {
-    if (frames > 0 && encodeMs >= 0) this.msPerFrame.set(key(clipKey, codec), encodeMs / frames);
+  /** Records a picture of `frames` frames (the whole clip or a window) that took the worker `pictureMs`. */
+  notePicture(clipKey: string, codec: string, frames: number, pictureMs: number): void {
+    if (frames > 0 && pictureMs >= 0) this.msPerFrame.set(key(clipKey, codec), pictureMs / frames);
   }
 
-  /** The window to preview at `playhead`, or undefined when the codec encodes the clip fast enough. */
+  /** The window to preview at `playhead`, or undefined when the codec pictures the whole clip fast enough. */
   window(clipKey: string, codec: string, clipFrames: number, fps: number, playhead: number): FrameWindow | undefined {
     const perFrame = this.msPerFrame.get(key(clipKey, codec));
-    if (perFrame === undefined || perFrame * clipFrames <= SLOW_ENCODE_MS) return undefined;
-    const frames = Math.min(Math.max(WINDOW_ENCODE_BUDGET_MS / perFrame, MIN_WINDOW_SECONDS * fps), MAX_WINDOW_SECONDS * fps);
-    if (frames >= clipFrames) return undefined;
+    if (perFrame === undefined || perFrame * clipFrames <= PICTURE_BUDGET_MS) return undefined;
+    const frames = Math.min(Math.max(PICTURE_BUDGET_MS / perFrame, MIN_WINDOW_SECONDS * fps), MAX_WINDOW_SECONDS * fps);
+    // A window of half the clip or more saves at most half the time: the whole clip is worth it.
+    if (frames * 2 > clipFrames) return undefined;
     return windowAround(playhead, frames, clipFrames);
   }
 

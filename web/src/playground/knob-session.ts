@@ -9,8 +9,10 @@
  * Per knob position: `decode` (the picture), then, once it is drawn, `measure` (its figures,
  * no second encode).
  * The worker may answer with an approximation — a `spiht` cut of one encode, or a window
- * preview of a codec too slow to encode the whole clip (window-preview.ts) — and the direct
- * encode follows once the knob has rested `REST_BEFORE_DIRECT_ENCODE_MS`.
+ * preview of a codec too slow to picture the whole clip (window-preview.ts; a `spiht` cut is
+ * then decoded only there), which this session splices into the picture it holds
+ * (window-picture.ts) — and the direct encode follows once the knob has rested
+ * `REST_BEFORE_DIRECT_ENCODE_MS`.
  */
 import { StaleRequestError, type CodecClient } from '../codec/codec-client.ts';
 import type { CodecDescription, CodecParams, EvaluationReport } from '../codec/wasm-codec.ts';
@@ -18,7 +20,8 @@ import type { LibraryClip } from '../library/clip-library.ts';
 import type { RiggedMotion } from '../viewer/motion-animation.ts';
 import { formatCm, formatRatio } from './figures.ts';
 import { LatencyMeter, type LatencySummary } from './latency-meter.ts';
-import { asRigged, type PlaygroundClip } from './panel.ts';
+import { asRigged, type PlaygroundClip, type PlaygroundMotion } from './panel.ts';
+import { WindowPicture } from './window-picture.ts';
 
 /** An approximation is replaced by the direct encode once the knob rests this long. */
 export const REST_BEFORE_DIRECT_ENCODE_MS = 200;
@@ -70,6 +73,9 @@ export class KnobSession {
   private directEncodeTimer: ReturnType<typeof setTimeout> | undefined;
   /** The newest pick's key until a clip shows: a superseded read of that same clip must not release it. */
   private newestPick: string | undefined;
+  /** The newest whole-clip picture put on screen and its codec: a window preview of that codec splices into it. */
+  private wholePicture: { codec: string; motion: PlaygroundMotion } | undefined;
+  private readonly windowPicture = new WindowPicture();
 
   constructor(
     private readonly client: CodecClient,
@@ -173,6 +179,7 @@ export class KnobSession {
     const previous = this.current;
     if (previous !== undefined && previous.key !== next.key) void this.client.call({ kind: 'releaseClip', clipKey: previous.key });
     this.current = next;
+    this.wholePicture = undefined;
     this.resetMeters();
     this.events.clip(next);
     this.events.status(describeClip(next));
@@ -200,7 +207,7 @@ export class KnobSession {
     const { decoded, stream, cut, window } = answer;
     const codecMs = performance.now() - started;
     if (inputAt !== undefined) this.roundTrip.record(codecMs);
-    const shownAt = await this.events.picture(asRigged(decoded));
+    const shownAt = await this.events.picture(this.pictureOf(clip, codec.name, asRigged(decoded), window?.firstFrame));
     if (inputAt !== undefined) this.latency.record(shownAt - inputAt);
     this.events.latency(this.latency.summary());
     if (!wanted()) return;
@@ -211,7 +218,8 @@ export class KnobSession {
     const figures =
       window === undefined ? this.client.call({ kind: 'measure', clipKey: clip.key, codec: codec.name, params, ofPicture: true }, 'report') : undefined;
     const describe = `${describeClip(clip)} · ${codec.name} ${codec.knob}=${knobValue}`;
-    const approximation = cut ? 'cut of one encode' : window ? `preview of frames ${window.firstFrame}–${window.firstFrame + window.frameCount - 1}` : undefined;
+    const frames = window && `preview of frames ${window.firstFrame}–${window.firstFrame + window.frameCount - 1}`;
+    const approximation = cut ? ['cut of one encode', frames].filter(Boolean).join(', ') : frames;
     if (approximation === undefined) {
       this.events.status(`${describe} decoded in ${Math.round(codecMs)} ms`);
     } else {
@@ -230,6 +238,20 @@ export class KnobSession {
     if (approximation === undefined) this.events.result({ clip, codec, knobValue, stream, report });
   }
 
+  /**
+   * The motion to show for a decode: a whole clip as it is (and the base of later windows), a
+   * window from `windowStart` spliced into the newest whole-clip picture of the same codec, else
+   * into the original.
+   */
+  private pictureOf(clip: PlaygroundClip, codec: string, decoded: PlaygroundMotion, windowStart?: number): PlaygroundMotion {
+    if (windowStart === undefined) {
+      this.wholePicture = { codec, motion: decoded };
+      return decoded;
+    }
+    const base = this.wholePicture?.codec === codec ? this.wholePicture.motion : clip.motion;
+    return this.windowPicture.show(base, decoded, windowStart);
+  }
+
   /** The direct encode of a knob position first shown as an approximation: picture, figures, result. */
   private async encodeDirectly(at: number, inputAt: number | undefined, describe: string, shown: string): Promise<void> {
     const { current: clip, codec, params } = this;
@@ -238,7 +260,7 @@ export class KnobSession {
     const request = { kind: 'evaluate', clipKey: clip.key, codec: codec.name, params, rig: true } as const;
     const result = await this.unlessStale(this.events.track(`Encoding with ${codec.name}…`, this.client.call(request, 'report')), wanted);
     if (result === undefined) return;
-    const shownAt = await this.events.picture(asRigged(result.decoded));
+    const shownAt = await this.events.picture(this.pictureOf(clip, codec.name, asRigged(result.decoded)));
     if (inputAt !== undefined) this.exactLatency.record(shownAt - inputAt);
     if (!wanted()) return;
     this.events.status(`${describe} encoded directly (${shown})`);

@@ -54,3 +54,32 @@ export function motionAnimationClip(
 export function frameTime(frame: number, fps: number): number {
   return (frame + 0.5) / fps;
 }
+
+/**
+ * Copies `count` frames of `source` from `sourceFirst` into `target` at `targetFirst` (same
+ * skeleton, any lengths), in place: how a window preview's frames reach the motion on screen
+ * without rebuilding the whole clip's bone data. Frames are independent in these arrays (forward
+ * kinematics is per frame), so the result equals the bone data of the clip spliced in the worker
+ * (`Clip.spliceFrames`).
+ */
+export function copyFrames(source: RiggedMotion, sourceFirst: number, target: RiggedMotion, targetFirst: number, count: number): void {
+  const joints = target.jointCount;
+  const fits = (motion: RiggedMotion, first: number) => first >= 0 && count >= 0 && first + count <= motion.frameCount;
+  if (source.jointCount !== joints || !fits(source, sourceFirst) || !fits(target, targetFirst)) {
+    throw new Error(
+      `cannot copy ${count} frames of ${source.jointCount} joints from frame ${sourceFirst} of ${source.frameCount} ` +
+        `to frame ${targetFirst} of ${target.frameCount} frames of ${joints} joints`,
+    );
+  }
+  const size = joints * 3;
+  target.positionsCm.set(source.positionsCm.subarray(sourceFirst * size, (sourceFirst + count) * size), targetFirst * size);
+  // Joint-major: each joint's frames are one run inside that joint's run of the whole motion.
+  const jointMajor = (from: Float32Array, into: Float32Array, width: number) => {
+    for (let j = 0; j < joints; j++) {
+      const start = (j * source.frameCount + sourceFirst) * width;
+      into.set(from.subarray(start, start + count * width), (j * target.frameCount + targetFirst) * width);
+    }
+  };
+  jointMajor(source.rig.localRotations, target.rig.localRotations, 4);
+  jointMajor(source.rig.localPositionsCm, target.rig.localPositionsCm, 3);
+}

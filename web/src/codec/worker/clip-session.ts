@@ -19,11 +19,8 @@ export interface DecodedPicture {
 }
 
 export class ClipSession {
-  /**
-   * The newest whole-clip decode and its codec: exported as BVH; a window preview (never one
-   * itself) splices into it when it is of the preview's codec.
-   */
-  private decoded: { clip: WasmClip; codec: string } | undefined;
+  /** The newest whole-clip decode (never a window preview): exported as BVH. */
+  private decoded: WasmClip | undefined;
   private readonly sources = new Map<SourcePurpose, { settings: string; stream: Uint8Array }>();
   // The helpers below are keyed by clip; each session has its own, holding this clip only.
   private readonly cuts = new EmbeddedCuts();
@@ -38,7 +35,7 @@ export class ClipSession {
   /** Releases the WASM objects the session owns: the clip and its kept decode. */
   free(): void {
     this.clip.free();
-    this.decoded?.clip.free();
+    this.decoded?.free();
     this.decoded = undefined;
   }
 
@@ -47,19 +44,14 @@ export class ClipSession {
     return this.cuts.cut(module, this.key, this.clip, codec, params);
   }
 
-  /** Records a real encode (not a cut), the measured speed that decides on window previews. */
-  noteEncode(codec: string, frames: number, encodeMs: number): void {
-    this.previews.noteEncode(this.key, codec, frames, encodeMs);
+  /** Records a picture's worker time, the measured speed that decides on window previews. */
+  notePicture(codec: string, frames: number, pictureMs: number): void {
+    this.previews.notePicture(this.key, codec, frames, pictureMs);
   }
 
-  /** The frames to preview at `playhead`, or undefined when `codec` encodes the whole clip fast enough. */
+  /** The frames to preview at `playhead`, or undefined when `codec` pictures the whole clip fast enough. */
   previewWindow(codec: string, playhead: number): FrameWindow | undefined {
     return this.previews.window(this.key, codec, this.clip.frameCount, this.clip.frameRate, playhead);
-  }
-
-  /** What a window preview of `codec` splices into: its newest decode, else the clip itself. */
-  windowBase(codec: string): WasmClip {
-    return this.decoded?.codec === codec ? this.decoded.clip : this.clip;
   }
 
   /**
@@ -67,21 +59,21 @@ export class ClipSession {
    * figures can be reported later without an encode, otherwise older figures are dropped.
    */
   keepDecoded(codec: string, clip: WasmClip, picture?: DecodedPicture): void {
-    this.decoded?.clip.free();
-    this.decoded = { clip, codec };
+    this.decoded?.free();
+    this.decoded = clip;
     if (picture === undefined) this.pictures.release(this.key);
     else this.pictures.keep(this.key, codec, picture.params, picture.stream, picture.encodeMs, picture.decodeMs);
   }
 
   /** The report of the newest decode when it is exactly `codec` with `params`, else undefined. */
   pictureReport(module: CodecModule, codec: string, params: CodecParams): EvaluationReport | undefined {
-    return this.pictures.report(module, this.key, this.clip, this.decoded?.clip, codec, params);
+    return this.pictures.report(module, this.key, this.clip, this.decoded, codec, params);
   }
 
   /** The newest whole-clip decode as BVH text. */
   decodedBvh(): string {
     if (this.decoded === undefined) throw new Error('nothing decoded yet for this clip: move the knob first');
-    return this.decoded.clip.toBvh();
+    return this.decoded.toBvh();
   }
 
   /** The clip encoded with `codec` and `params` for `purpose`, encoded again only when those change. */

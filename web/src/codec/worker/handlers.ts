@@ -6,7 +6,7 @@ import { listCodecs, type CodecModule, type EvaluationReport, type WasmClip } fr
 import type { ErrorReport } from '../boundary-types.ts';
 import type { BitAllocation, BlendTransition, CodecAnswers, CodecRequestKind, CodecRequestOf, CrowdCharacter } from '../codec-protocol.ts';
 import { receiveOverLink } from '../stream-over-link.ts';
-import { decodeWindow } from '../window-preview.ts';
+import { decodeStreamWindow, decodeWindow } from '../window-preview.ts';
 import { parseClip, skeletonMotion } from './clip-conversion.ts';
 import type { ClipSessions } from './clip-session.ts';
 import type { LoadedDatabase } from './loaded-database.ts';
@@ -46,7 +46,6 @@ const handlers: { [K in CodecRequestKind]: Handler<K> } = {
     const evaluation = module.evaluateCodec(session.clip, codec, JSON.stringify(params));
     try {
       const report = JSON.parse(evaluation.report()) as EvaluationReport;
-      session.noteEncode(codec, report.frames, (report.encode_us_per_frame * report.frames) / 1000);
       const decodedClip = evaluation.decoded();
       session.keepDecoded(codec, decodedClip);
       return { report, decoded: skeletonMotion(decodedClip, rig === true), stream: evaluation.stream() };
@@ -56,24 +55,26 @@ const handlers: { [K in CodecRequestKind]: Handler<K> } = {
   },
   decode: ({ clipKey, codec, params, rig, embeddedCut, previewFrame }, { module, clips }) => {
     const session = clips.get(clipKey);
+    const window = previewFrame !== undefined ? session.previewWindow(codec, previewFrame) : undefined;
     const cut = embeddedCut ? session.cut(module, codec, params) : undefined;
-    const window = cut === undefined && previewFrame !== undefined ? session.previewWindow(codec, previewFrame) : undefined;
-    if (window !== undefined) {
-      const preview = decodeWindow(module, session.clip, session.windowBase(codec), codec, params, window);
-      session.noteEncode(codec, window.frameCount, preview.figures.encodeMs);
-      try {
-        return { decoded: skeletonMotion(preview.spliced, rig === true), stream: preview.stream, window: preview.figures };
-      } finally {
-        preview.spliced.free();
-      }
-    }
+    // A cut's time leaves out the one encode it is cut from: later cuts do not repeat it.
     const started = performance.now();
+    if (window !== undefined) {
+      // A cut is decoded where the window is; other codecs encode the window alone.
+      const preview = cut ? decodeStreamWindow(module, session.clip, cut, window) : decodeWindow(module, session.clip, codec, params, window);
+      return freeAfter(preview.decoded, (decodedWindow) => {
+        const decoded = skeletonMotion(decodedWindow, rig === true);
+        session.notePicture(codec, preview.figures.frameCount, performance.now() - started);
+        return { decoded, stream: preview.stream, cut: cut !== undefined, window: preview.figures };
+      });
+    }
     const stream = cut ?? module.encodeClip(session.clip, codec, JSON.stringify(params));
     const encodeMs = performance.now() - started;
-    if (cut === undefined) session.noteEncode(codec, session.clip.frameCount, encodeMs);
     const decodedClip = module.decodeStream(stream);
     session.keepDecoded(codec, decodedClip, { params, stream, encodeMs, decodeMs: performance.now() - started - encodeMs });
-    return { decoded: skeletonMotion(decodedClip, rig === true), stream, cut: cut !== undefined };
+    const decoded = skeletonMotion(decodedClip, rig === true);
+    session.notePicture(codec, session.clip.frameCount, performance.now() - started);
+    return { decoded, stream, cut: cut !== undefined };
   },
   bitAllocation: ({ stream }, { module }) => JSON.parse(module.spihtBitAllocation(stream)) as BitAllocation,
   measure: ({ clipKey, codec, params, ofPicture }, { module, clips }) => {
