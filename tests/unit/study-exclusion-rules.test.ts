@@ -90,7 +90,10 @@ describe('exclusion rules on a simulated 2AFC study (thesis staircase protocol)'
     expect(fits.map((f) => f.participant).sort()).toEqual([...good, ...bad, unmeasured].map((p) => p.id).sort());
     const p01 = fits.find((f) => f.participant === 'p01')!;
     expect(Math.abs(p01.fit.targetLevel - levelAt(observer(0.011), 0.7071)) / levelAt(observer(0.011), 0.7071)).toBeLessThan(0.35);
-    expect(fits.find((f) => f.participant === 'random-responder')!.fit.targetLevel).toBeGreaterThan(0.04);
+    // Chance at every level: the bounded fit puts the threshold at its edge, a decade above the highest level.
+    const random = fits.find((f) => f.participant === 'random-responder')!.fit;
+    expect(random.fit.threshold).toBeGreaterThan(0.06);
+    expect(random.fit.threshold).toBeLessThanOrEqual(0.6 * (1 + 1e-9));
   });
 
   it('the shipped protocol declares these rules, and excludeByProtocol applies them to its records only', () => {

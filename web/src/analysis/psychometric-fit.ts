@@ -97,10 +97,17 @@ export function fitPsychometric(data: readonly BinaryObservation[], options: Fit
   return fitCounts(countByLevel(data), options);
 }
 
+/**
+ * The search is bounded (as psignifit's priors bound it): the threshold within a decade of the
+ * tested levels (logistic: two ranges), the Weibull slope in [0.3, 50]. Answers that do not
+ * rise with the level (a random responder) would otherwise send it to a flat function with an
+ * infinite threshold; bounded, the threshold sits at the edge, far outside the tested range.
+ */
 function fitCounts(counts: readonly LevelCount[], options: FitOptions): { fit: PsychometricFunction; logLikelihood: number } {
   const levels = counts.flatMap((c) => Array<number>(c.trials).fill(c.level));
   const middle = levels.slice().sort((a, b) => a - b)[Math.floor(levels.length / 2)];
-  const spread = Math.max(...levels) - Math.min(...levels) || Math.abs(middle) || 1;
+  const [lo, hi] = [Math.min(...levels), Math.max(...levels)];
+  const spread = hi - lo || Math.abs(middle) || 1;
   const weibull = options.shape === 'weibull';
   const make = ([a, b]: [number, number]): PsychometricFunction => ({
     shape: options.shape,
@@ -109,8 +116,11 @@ function fitCounts(counts: readonly LevelCount[], options: FitOptions): { fit: P
     guess: options.guess,
     lapse: options.lapse,
   });
+  const inBounds = ([a, b]: [number, number]) => weibull
+    ? a >= Math.log(lo / 10) && a <= Math.log(hi * 10) && b >= Math.log(0.3) && b <= Math.log(50)
+    : a >= lo - 2 * spread && a <= hi + 2 * spread && b >= Math.log(0.1 / spread) && b <= Math.log(1000 / spread);
   const start: [number, number] = weibull ? [Math.log(middle), Math.log(3)] : [middle, Math.log(4 / spread)];
-  const best = nelderMead((x) => -countedLogLikelihood(make(x), counts), start, weibull ? [0.3, 0.5] : [spread / 4, 0.5]);
+  const best = nelderMead((x) => (inBounds(x) ? -countedLogLikelihood(make(x), counts) : Number.POSITIVE_INFINITY), start, weibull ? [0.3, 0.5] : [spread / 4, 0.5]);
   const fit = make(best);
   return { fit, logLikelihood: countedLogLikelihood(fit, counts) };
 }
