@@ -118,7 +118,7 @@ describe('balanced assignment by the self-hosted receiver', () => {
   });
 
   const timing = { refreshHz: 60, frames: 10, droppedFrames: 0, longestFrameMs: 17, presentationMs: 160 };
-  const display = { viewportWidth: 1280, viewportHeight: 720, canvasWidthPx: 1232, canvasHeightPx: 446, fullscreen: true };
+  const display = { viewportWidth: 1280, viewportHeight: 720, canvasWidthPx: 1232, canvasHeightPx: 446, fullscreen: true, figureHeightPx: null, pxPerCm: null };
   const attention = { fullscreenExits: 0, blurs: 0, hiddenCount: 0, awayMs: 0, pausedMs: 0 };
 
   /** A participant who consents (and is assigned), then either abandons or answers every trial; their records reach the receiver. */

@@ -18,7 +18,7 @@ function load(file: string): Protocol {
 const observer: PsychometricFunction = { shape: 'logistic', threshold: 0.95, slope: 120, guess: 0.5, lapse: 0.02 };
 const timing = { refreshHz: 60, frames: 10, droppedFrames: 0, longestFrameMs: 17, presentationMs: 160 };
 
-const display = { viewportWidth: 1280, viewportHeight: 720, canvasWidthPx: 1232, canvasHeightPx: 446, fullscreen: false };
+const display = { viewportWidth: 1280, viewportHeight: 720, canvasWidthPx: 1232, canvasHeightPx: 446, fullscreen: false, figureHeightPx: 380, pxPerCm: 38 };
 const attention = { fullscreenExits: 0, blurs: 1, hiddenCount: 0, awayMs: 120, pausedMs: 0 };
 
 function details(session: StudySession, random: () => number): AnswerDetails {

@@ -197,6 +197,18 @@ export function protocolSchema(): Record<string, unknown> {
           loops: { type: 'integer', minimum: 1, default: 1, description: 'Plays before responses are enabled.' },
           leftLabel: text,
           rightLabel: text,
+          figureHeight: {
+            type: 'object',
+            additionalProperties: false,
+            required: ['value', 'unit'],
+            description:
+              'The figure\'s height on screen (its whole trajectory, every frame): CSS px, or cm / degrees of visual angle after the credit-card calibration (README "Stimulus size"). The camera is then fixed, looking straight at the figures.',
+            properties: {
+              value: { type: 'number', exclusiveMinimum: 0 },
+              unit: { enum: ['px', 'cm', 'deg'] },
+              viewingDistanceCm: { type: 'number', exclusiveMinimum: 0, description: 'Needed for deg: the viewing distance the participant is asked to keep.' },
+            },
+          },
         },
       },
       catchTrials: {

@@ -64,6 +64,8 @@ export interface Protocol {
     loops?: number;
     leftLabel?: string;
     rightLabel?: string;
+    /** The figure's size on screen; see the schema. */
+    figureHeight?: { value: number; unit: 'px' | 'cm' | 'deg'; viewingDistanceCm?: number };
   };
   catchTrials?: { everyTrials: number; level: number };
   breaks?: { everyTrials: number; message?: string };
@@ -151,6 +153,8 @@ function crossReferenceErrors(protocol: Protocol): string[] {
     const result = validateProtocol(withOverrides(protocol, group.id));
     if (!result.ok) errors.push(...result.errors.map((e) => `conditions.groups.${i} (${group.id}) → ${e}`));
   });
+  const height = protocol.presentation.figureHeight;
+  if (height?.unit === 'deg' && height.viewingDistanceCm === undefined) errors.push('presentation.figureHeight.viewingDistanceCm: needed for a height in degrees');
   const hz = protocol.environment?.refreshHz;
   if (hz !== undefined && hz.min > hz.max) errors.push('environment.refreshHz.min: must not exceed max');
   if (procedure.type === 'staircase') {

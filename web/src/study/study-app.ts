@@ -7,7 +7,7 @@
 import { CodecClient } from '../codec/codec-client.ts';
 import { AttentionMonitor } from './attention.ts';
 import { fetchLibraryIndex } from '../library/clip-library.ts';
-import { SkeletonView } from '../viewer/skeleton-view.ts';
+import { SkeletonView, type SizedFraming } from '../viewer/skeleton-view.ts';
 import { button, el, paragraphs } from './dom.ts';
 import { FrameTimer } from './frame-timing.ts';
 import type { Page, Protocol } from './protocol.ts';
@@ -27,6 +27,7 @@ import { CrowdView } from './stimulus-crowd-view.ts';
 import { LoadError, StimulusPreparer, type Stimulus } from './stimulus-preparer.ts';
 import { UploadSender } from './upload-sender.ts';
 import { plannedTestTrials, type TrialSpec } from './trial-plan.ts';
+import { figureHeightPx, runCalibration } from './calibration-screen.ts';
 import { runPreflight } from './preflight-screen.ts';
 import { DEFAULT_STRINGS, fill, studyStrings, type StudyStrings } from './strings.ts';
 import { trialControls, trialKind, type TrialResponse } from './trial-kinds/index.ts';
@@ -132,6 +133,10 @@ export async function startStudy(document: Document, options: StudyOptions): Pro
     });
     await session.recordEnvironment(preflight.report, preflight.verdict);
     sender?.kick();
+    const height = protocol.presentation.figureHeight;
+    if (height !== undefined && height.unit !== 'px' && session.record.pxPerCm === undefined) {
+      await session.recordCalibration(await runCalibration(document, root, strings));
+    }
 
     const index = await fetchLibraryIndex();
     const preparer = new StimulusPreparer(new CodecClient(), protocol, index, site.database);
@@ -363,7 +368,7 @@ class StudyApp {
   /** The stage as this trial's kind sees it; `token` tells it when the screen has moved on. */
   private stageFor(stimulus: Stimulus, token: number): TrialStage {
     return {
-      showFigures: (motions) => this.view!.show(motions.map((motion) => ({ motion, color: FIGURE_COLOR })), stimulus.fps),
+      showFigures: (motions) => this.view!.show(motions.map((motion) => ({ motion, color: FIGURE_COLOR })), stimulus.fps, this.framing()),
       showCrowd: (members) => this.crowdView!.show(members, stimulus.fps),
       grey: (shown) => {
         this.grey.hidden = !shown;
@@ -377,6 +382,12 @@ class StudyApp {
     };
   }
 
+  /** The protocol's figure size, in CSS px, for the view (none: the view frames the figures itself). */
+  private framing(): SizedFraming | undefined {
+    const height = this.protocol.presentation.figureHeight;
+    return height === undefined ? undefined : { figureHeightPx: figureHeightPx(height, this.session.record.pxPerCm) };
+  }
+
   /** How the trial is shown right now: the window, the stage canvas in device px, fullscreen or not. */
   private display(): TrialDisplay {
     const win = this.document.defaultView!;
@@ -386,6 +397,8 @@ class StudyApp {
       canvasWidthPx: this.canvas.width,
       canvasHeightPx: this.canvas.height,
       fullscreen: this.attention.fullscreen,
+      figureHeightPx: this.view?.achievedFigureHeightPx ?? null,
+      pxPerCm: this.session.record.pxPerCm ?? null,
     };
   }
 

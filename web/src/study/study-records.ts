@@ -30,6 +30,8 @@ export interface SessionRecord {
   /** The condition group (conditions.ts), assigned when consent is given; absent without conditions. */
   condition?: string;
   assignment?: AssignmentMethod;
+  /** CSS px per cm, from the credit-card calibration (calibration-screen.ts), once per session. */
+  pxPerCm?: number;
 }
 
 /** Where the participant's attention was during one trial (attention.ts), from its presentation to the answer. */
@@ -53,6 +55,10 @@ export interface TrialDisplay {
   canvasWidthPx: number;
   canvasHeightPx: number;
   fullscreen: boolean;
+  /** The figure's height on screen as drawn, in CSS px, when the protocol sets one (presentation.figureHeight). */
+  figureHeightPx: number | null;
+  /** CSS px per cm from the session's calibration, when the protocol's size needs one. */
+  pxPerCm: number | null;
 }
 
 /** Per-trial presentation timing from requestAnimationFrame. */
@@ -122,6 +128,8 @@ export interface TrialRecord {
   canvasWidthPx: number | null;
   canvasHeightPx: number | null;
   fullscreen: boolean | null;
+  figureHeightPx: number | null;
+  pxPerCm: number | null;
   fullscreenExits: number | null;
   blurs: number | null;
   hiddenCount: number | null;

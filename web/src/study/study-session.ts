@@ -145,6 +145,13 @@ export class StudySession {
     this.state = next;
   }
 
+  /** The screen's CSS px per cm from the calibration, kept for the session (a reload does not ask again). */
+  async recordCalibration(pxPerCm: number): Promise<void> {
+    const next = { ...this.state, pxPerCm, updatedAt: new Date(this.now()).toISOString() };
+    await this.store.saveSession(next);
+    this.state = next;
+  }
+
   /** A refused pre-flight, queued for the receiver (each refusal is its own record). */
   async recordRefusal(reasons: readonly string[], report: EnvironmentReport): Promise<void> {
     const at = new Date(this.now()).toISOString();

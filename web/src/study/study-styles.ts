@@ -10,6 +10,8 @@ export const STUDY_CSS = `
 .study .scale-row.active > strong { text-decoration: underline; }
 .study .warning { color: #ffd27a; }
 .study .checks { list-style: none; padding: 0; }
+.study .calibration-card { margin: 16px auto; background: #9aa1ad; border-radius: 3.5% / 5.5%; }
+.study input[type=range] { width: min(600px, 90%); }
 .study .progress { height: 6px; background: #2b2f38; border-radius: 3px; overflow: hidden; margin: 4px 0 12px; }
 .study .progress > div { height: 100%; background: #5b8def; }
 .study .stage { position: relative; height: 62vh; min-height: 320px; }

@@ -11,7 +11,8 @@ export interface SkeletonMotionData {
   frameCount: number;
 }
 
-const JOINT_RADIUS_CM = 2.2;
+/** Joint spheres' radius: a figure drawn is this much taller, at head and foot, than its joints. */
+export const JOINT_RADIUS_CM = 2.2;
 const BONE_RADIUS_CM = 1.1;
 const UP = new THREE.Vector3(0, 1, 0);
 

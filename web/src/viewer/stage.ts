@@ -23,6 +23,7 @@ export class Stage {
   readonly camera: THREE.PerspectiveCamera;
   readonly grid: THREE.GridHelper;
   private readonly resizeObserver: ResizeObserver;
+  private readonly resizeListeners = new Set<() => void>();
 
   constructor(readonly canvas: HTMLCanvasElement, options: StageOptions) {
     // preserveDrawingBuffer lets tests and screenshots read the pixels back; antialiasing is
@@ -50,6 +51,11 @@ export class Stage {
     return controls;
   }
 
+  /** Called after the canvas changed size (the camera's aspect already follows). */
+  onResize(listener: () => void): void {
+    this.resizeListeners.add(listener);
+  }
+
   render(): void {
     this.renderer.render(this.scene, this.camera);
   }
@@ -65,5 +71,6 @@ export class Stage {
     this.renderer.setSize(width, height, false);
     this.camera.aspect = width / height;
     this.camera.updateProjectionMatrix();
+    for (const listener of this.resizeListeners) listener();
   }
 }
