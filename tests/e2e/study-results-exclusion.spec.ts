@@ -102,4 +102,15 @@ test.describe('results page: declared exclusion rules', () => {
     expect((await rowOf(page.getByTestId('table-screening'), 'outlier-5'))['excluded by']).toBe('BT.500 observer screening');
     expect(errors).toEqual([]);
   });
+
+  test('trials recorded with another version of the protocol: its rules are applied, with a warning', async ({ page }) => {
+    const { protocol } = await shipped('2afc-staircase-et.json');
+    const stale = 'f'.repeat(64);
+    const participants: SimulatedParticipant[] = [{ id: 'q1', observer: null }, { id: 'q2', observer: { shape: 'weibull', threshold: 0.012, slope: 3, guess: 0.5, lapse: 0.02 } }];
+    const csv = toCsv(participants.flatMap((p) => simulateStudyRecords(protocol, stale, p)));
+    await page.goto('/?results');
+    await page.getByTestId('results-files').setInputFiles([csvFile('old.csv', csv)]);
+    await expect(page.getByTestId('exclusion-note')).toContainText(`is not the one every trial was collected with (${stale.slice(0, 12)}…); its rules are applied as written`);
+    await expect(page.getByTestId('exclusion-summary')).toContainText('1 of 2 participants excluded');
+  });
 });

@@ -6,7 +6,7 @@
 import { probabilityCorrect } from '../study/psychometric.ts';
 import { el } from '../study/dom.ts';
 import type { TrialRecord } from '../study/study-records.ts';
-import type { ProtocolExclusion } from './exclusion-rules.ts';
+import { ruleLabel, type ProtocolExclusion } from './exclusion-rules.ts';
 import type { PsychometricFit } from './psychometric-fit.ts';
 import { compareMethods, dscqsTables, FIT_OPTIONS, groupThresholds, participantFits, participantThresholds, pooledFit, ratingTable } from './results-analysis.ts';
 import { ALL, KEPT, plot, range, sideBySide, table, type Cell } from './results-tables.ts';
@@ -54,7 +54,7 @@ function exclusionSection({ document, output, all }: Context, exclusion: Applied
       const outcomes = p.report.participants.map((v) => v.outcomes[i]);
       const count = (verdict: string) => outcomes.filter((o) => o.verdict === verdict).length;
       const skipped = [...new Set(outcomes.filter((o) => o.verdict === 'skip').map((o) => o.detail))].join('; ');
-      return [p.protocolId, outcomes[0]?.label ?? rule.kind, rule.reason ?? '', count('exclude'), count('keep'), count('skip'), skipped];
+      return [p.protocolId, ruleLabel(rule), rule.reason ?? '', count('exclude'), count('keep'), count('skip'), skipped];
     }))));
   output.append(table(document, 'Excluded participants', 'table-excluded', ['participant', 'protocol', 'rule', 'measured', 'detail'],
     declared.flatMap((p) => p.report.participants.flatMap((v) => v.outcomes.filter((o) => o.verdict === 'exclude').map((o) => [v.participant, p.protocolId, o.label, o.value, o.detail])))));
