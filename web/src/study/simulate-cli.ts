@@ -84,10 +84,21 @@ export function formatPrecisionTable(t: PrecisionTable): string {
     '| procedure | trials | mean estimate | bias % | SD % | RMSE % | no estimate |',
     '|---|---|---|---|---|---|---|',
   ];
+  const warnings = t.rows.filter(({ candidate }) => {
+    const [min, max] = levelRange(candidate);
+    return !(s.truth >= min && s.truth <= max);
+  }).map(({ candidate }) => `Note: ${candidate.name} presents levels ${levelRange(candidate).join('–')}, which do not contain the observer's ${s.truth.toFixed(4)}: pass --threshold on its scale.`);
   for (const { candidate, precision } of t.rows) {
     for (const r of precision) lines.push(`| ${candidate.name} | ${r.trials} | ${r.mean.toFixed(4)} | ${pct(r.relativeBias)} | ${(100 * r.relativeSd).toFixed(1)} | ${(100 * r.relativeRmse).toFixed(1)} | ${r.missing} |`);
   }
-  return lines.join('\n');
+  return [...lines, ...warnings.map((w) => `\n${w}`)].join('\n');
+}
+
+/** The levels a procedure can present: an observer outside them measures nothing of it. */
+function levelRange({ type, params }: ProcedureCandidate): [number, number] {
+  if (type === 'staircase') return [(params as StaircaseParams).minVal, (params as StaircaseParams).maxVal];
+  const { levels } = params as QuestPlusParams;
+  return [levels.min, levels.max];
 }
 
 function loadProtocol(file: string) {
