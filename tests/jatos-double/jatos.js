@@ -1,13 +1,23 @@
 /*
  * jatos.js test double: the part of JATOS 3.11.3's jatos.js (JATOS/JATOS
  * modules/publix/public/javascripts/jatos.js, jatos-js/src/result-data.js,
- * jatos-js/src/study-run.js) that Mocap Perception Lab uses, written anew against
- * tests/jatos-double/server.ts. Same URLs (relative to the component page
+ * jatos-js/src/study-run.js, and its batch-channel module, createChannels) that Mocap
+ * Perception Lab uses, written anew against tests/jatos-double/server.ts. Same URLs (relative to the component page
  * `/publix/<studyResultUuid>/<componentUuid>/start`), methods and bodies as the real one; its
- * requests go one at a time in order, like jatos.js's HTTP loop; channels and heartbeats
- * are left out.
+ * requests go one at a time in order, like jatos.js's HTTP loop.
+ *
+ * The batch channel as createChannels has it: opened after initData and before `onLoad`
+ * (`{"action":"READY"}` on open; open once `OPENED` brought the data and version); every
+ * message with `patches` or `data` updates the local copy and one with `version` the version;
+ * `jatos.batchSession` reads the local copy (get, getAll, find, test, defined) and sends one
+ * JSON Patch operation per call (add, set, setAll, remove, replace, copy, move) as
+ * `{ action: "SESSION", id, patches, version, versioning: jatos.batchSessionVersioning }`,
+ * resolved by `SESSION_ACK`, rejected with the `errorMsg` of `SESSION_FAIL` or after
+ * `jatos.channelSendingTimeoutTime`; with versioning on only one patch may be pending. Left
+ * out: reopening with backoff, heartbeats, group channels. Expects `jsonpatch` (json-patch.js,
+ * served ahead of this file).
  */
-/* global window, document, fetch, URL, URLSearchParams */
+/* global window, document, fetch, URL, URLSearchParams, WebSocket, jsonpatch */
 var jatos = {};
 window.jatos = jatos;
 
@@ -27,6 +37,8 @@ window.jatos = jatos;
   jatos.studyLength = null;
   jatos.studySessionData = {};
   jatos.urlQueryParameters = {};
+  jatos.channelSendingTimeoutTime = 10000;
+  jatos.batchSessionVersioning = true;
 
   var initialized = false;
   var onLoadFired = false;
@@ -34,6 +46,12 @@ window.jatos = jatos;
   var ending = false;
   var queue = Promise.resolve();
   var busy = 0;
+  var batchChannel = null;
+  var batchSessionData = {};
+  var batchSessionVersion = null;
+  var batchSessionCounter = 0;
+  var pendingVersionedPatch = false;
+  var batchSessionTimeouts = {};
 
   function getURL(path) {
     return new URL(path, window.location.href).toString();
@@ -116,11 +134,104 @@ window.jatos = jatos;
       jatos.studyCode = initData.studyCode;
     }, function (error) {
       console.error(error.message);
-    }).then(function () {
+    }).then(openBatchChannel).then(function () {
       initialized = true;
       readyForOnLoad();
     });
   }
+
+  /* Resolves once the channel has the batch session (OPENED), or when it could not open. */
+  function openBatchChannel() {
+    return new Promise(function (resolve) {
+      var url = new URL(getURL('../batch/open'));
+      url.protocol = url.protocol === 'https:' ? 'wss:' : 'ws:';
+      var channel = new WebSocket(url.toString());
+      batchChannel = channel;
+      channel.onopen = function () { channel.send('{"action":"READY"}'); };
+      channel.onmessage = function (event) {
+        if (handleBatchMsg(event.data)) resolve();
+      };
+      channel.onerror = function () {
+        console.error('Batch channel error');
+        resolve();
+      };
+      channel.onclose = function () {
+        batchSessionData = {};
+        batchSessionVersion = null;
+        resolve();
+      };
+    });
+  }
+
+  /* True when the message brought a version (the channel is then open). */
+  function handleBatchMsg(text) {
+    var msg = JSON.parse(text);
+    if (msg.heartbeat !== undefined) return false;
+    if (msg.patches !== undefined) batchSessionData = jsonpatch.applyPatch(batchSessionData, msg.patches);
+    if (msg.data !== undefined) batchSessionData = msg.data === null ? {} : msg.data;
+    if (msg.version !== undefined) batchSessionVersion = msg.version;
+    var pending = batchSessionTimeouts[msg.id];
+    if (msg.action === 'SESSION_ACK' && pending) pending.settle(true, 'Batch session update successful');
+    if (msg.action === 'SESSION_FAIL' && pending) pending.settle(false, msg.errorMsg || 'Batch session update failed');
+    if (msg.action === 'ERROR') console.error(msg.errorMsg);
+    return msg.version !== undefined;
+  }
+
+  function sendBatchSessionPatch(patch, onSuccess, onError) {
+    var fail = function (error) {
+      if (onError) onError(error);
+      return Promise.reject(error);
+    };
+    if (!batchChannel || batchChannel.readyState !== batchChannel.OPEN) return fail("Can't send batch session patch. No open batch channel.");
+    var versioning = !!jatos.batchSessionVersioning;
+    if (versioning && pendingVersionedPatch) return fail('Can send only one batch session patch at a time.');
+    var id = batchSessionCounter++;
+    if (versioning) pendingVersionedPatch = true;
+    return new Promise(function (resolve, reject) {
+      var timer = setTimeout(function () { batchSessionTimeouts[id].settle(false, 'Timeout sending session patch'); }, jatos.channelSendingTimeoutTime);
+      batchSessionTimeouts[id] = {
+        settle: function (ok, message) {
+          clearTimeout(timer);
+          delete batchSessionTimeouts[id];
+          if (versioning) pendingVersionedPatch = false;
+          if (ok) {
+            if (onSuccess) onSuccess(message);
+            resolve(message);
+          } else {
+            if (onError) onError(message);
+            reject(message);
+          }
+        },
+      };
+      try {
+        batchChannel.send(JSON.stringify({ action: 'SESSION', id: id, patches: [patch], version: batchSessionVersion, versioning: versioning }));
+      } catch (error) {
+        batchSessionTimeouts[id].settle(false, error.message);
+      }
+    });
+  }
+
+  function patchOf(op, path, value, from) {
+    var patch = { op: op, path: path };
+    if (value !== undefined) patch.value = value;
+    if (from !== undefined) patch.from = from;
+    return patch;
+  }
+
+  jatos.batchSession = {
+    get: function (name) { return jsonpatch.clone(jsonpatch.getValueByPointer(batchSessionData, '/' + name)); },
+    getAll: function () { return jsonpatch.clone(batchSessionData); },
+    find: function (path) { return jsonpatch.clone(jsonpatch.getValueByPointer(batchSessionData, path)); },
+    test: function (path, value) { return jsonpatch.getValueByPointer(batchSessionData, path) === value; },
+    defined: function (path) { return jsonpatch.getValueByPointer(batchSessionData, path) !== undefined; },
+    add: function (path, value, onSuccess, onError) { return sendBatchSessionPatch(patchOf('add', path, value), onSuccess, onError); },
+    set: function (name, value, onSuccess, onError) { return sendBatchSessionPatch(patchOf('add', '/' + name, value), onSuccess, onError); },
+    setAll: function (value, onSuccess, onError) { return sendBatchSessionPatch(patchOf('replace', '', value), onSuccess, onError); },
+    remove: function (path, onSuccess, onError) { return sendBatchSessionPatch(patchOf('remove', path), onSuccess, onError); },
+    replace: function (path, value, onSuccess, onError) { return sendBatchSessionPatch(patchOf('replace', path, value), onSuccess, onError); },
+    copy: function (from, path, onSuccess, onError) { return sendBatchSessionPatch(patchOf('copy', path, undefined, from), onSuccess, onError); },
+    move: function (from, path, onSuccess, onError) { return sendBatchSessionPatch(patchOf('move', path, undefined, from), onSuccess, onError); },
+  };
 
   function readyForOnLoad() {
     if (!onLoadFired && initialized) {

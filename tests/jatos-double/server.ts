@@ -14,20 +14,33 @@
  *   FAIL when the same component starts again and is (not) reloadable) and creates a new one
  *   STARTED; `initData` puts study and component result in DATA_RETRIEVED; appended result data
  *   is concatenated to the current component result's data; `end` with successful=true finishes
- *   every open component result and the study result (FINISHED, confirmation code), else FAIL.
+ *   every open component result and the study result (FINISHED, confirmation code), else FAIL;
+ * - the batch channel, as JATOS's recent 3.x sources have it (the publix `batch` package:
+ *   BatchChannelActor, BatchDispatcher, BatchActionHandler, BatchActionMsgBuilder; the Batch
+ *   model's `batchSessionData` "{}" and `batchSessionVersion` 1): the WebSocket
+ *   `/publix/:srUuid/batch/open`; jatos.js's `{"action":"READY"}` registers the channel and is
+ *   answered `OPENED` with the session data and version; `{"heartbeat":"ping"}` gets a pong;
+ *   `SESSION` (`id`, `patches`, `version`, `versioning`) is refused with `SESSION_FAIL` (and
+ *   `errorMsg`) when versioning is on and the version is not the stored one, or when the JSON
+ *   Patch does not apply; else the patched data is stored, the version goes up by one, every
+ *   channel of the batch gets `SESSION` with the patches and the new version, then the sender
+ *   `SESSION_ACK`. A study run that ends gets `CLOSED` on its channel. Node handles one
+ *   message at a time, so JATOS's compare-and-set retries for unversioned patches never run.
  *
- * Left out (this app uses none of it): batch and group channels (WebSockets), heartbeats,
- * result files, abort, study session data beyond storing it, worker types other than
- * General Multiple, preview (PRE) runs.
+ * Left out (this app uses none of it): group channels, result files, abort, study session data
+ * beyond storing it, worker types other than General Multiple, preview (PRE) runs, several
+ * batches (every run is in the one default batch).
  */
 import { randomUUID } from 'node:crypto';
 import { mkdtemp, mkdir, readFile, rm, writeFile } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { runInNewContext } from 'node:vm';
 import Fastify, { type FastifyReply } from 'fastify';
 import fastifyStatic from '@fastify/static';
 import { unzipSync } from 'fflate';
+import { acceptWebSocket, type WebSocketPeer } from './websocket.ts';
 
 export type StudyState = 'STARTED' | 'DATA_RETRIEVED' | 'FINISHED' | 'FAIL';
 export type ComponentState = 'STARTED' | 'DATA_RETRIEVED' | 'FINISHED' | 'RELOADED' | 'FAIL';
@@ -79,10 +92,27 @@ export interface JatosDouble {
   /** The General Multiple study link with the given query parameters. */
   studyLink(query?: Record<string, string>): string;
   studyResults(): StudyResult[];
+  /** The default batch's session as JATOS stores it, and how many patches it refused for a stale version. */
+  batchSession(): { data: unknown; version: number; versionConflicts: number };
   close(): Promise<void>;
 }
 
-const DOUBLE_JS = path.join(path.dirname(fileURLToPath(import.meta.url)), 'jatos.js');
+const HERE = path.dirname(fileURLToPath(import.meta.url));
+
+/** What the double serves as `jatos.js`: its JSON Patch library, then its jatos.js (one script, as JATOS's bundle). */
+export async function doubleJatosJs(): Promise<string> {
+  const [patch, jatos] = await Promise.all([readFile(path.join(HERE, 'json-patch.js'), 'utf8'), readFile(path.join(HERE, 'jatos.js'), 'utf8')]);
+  return `${patch}\n${jatos}`;
+}
+
+interface JsonPatchLib {
+  applyPatch(document: unknown, patches: unknown[]): unknown;
+}
+
+/** The same JSON Patch code jatos.js gets, run here for the server side. */
+async function jsonPatch(): Promise<JsonPatchLib> {
+  return runInNewContext(`${await readFile(path.join(HERE, 'json-patch.js'), 'utf8')}\njsonpatch`) as JsonPatchLib;
+}
 /** Study.SERIAL_VERSION in JATOS 3.x: newer `.jas` files are refused. */
 const SERIAL_VERSION = 3;
 
@@ -118,6 +148,10 @@ export async function startJatosDouble(jzip: string): Promise<JatosDouble> {
   const studyCode = randomUUID().replace(/-/g, '').slice(0, 11);
   const results: StudyResult[] = [];
   let nextComponentResultId = 1;
+  const patchLib = await jsonPatch();
+  const batch = { data: '{}', version: 1, versionConflicts: 0 };
+  /** Open batch channels by study result uuid; registered once jatos.js said READY. */
+  const channels = new Map<string, { peer: WebSocketPeer; registered: boolean }>();
   // jatos.js posts result data as text/plain: Fastify's own text parser gives the body as a string.
   const app = Fastify({ logger: false });
   await app.register(fastifyStatic, { root: path.join(assetsRoot, study.dirName), serve: false });
@@ -139,6 +173,10 @@ export async function startJatosDouble(jzip: string): Promise<JatosDouble> {
     r.state = successful ? 'FINISHED' : 'FAIL';
     r.message = message;
     r.studySessionData = '';
+    // BatchDispatcher.poisonChannel: the run's channel is told CLOSED and closed.
+    const channel = channels.get(r.uuid);
+    channel?.peer.send(JSON.stringify({ action: 'CLOSED' }));
+    channel?.peer.close();
   };
   const refuse = (reply: FastifyReply, status: number, message: string) => reply.code(status).type('text/plain').send(message);
 
@@ -246,9 +284,59 @@ export async function startJatosDouble(jzip: string): Promise<JatosDouble> {
 
   app.get<{ Params: { sr: string; comp: string; '*': string } }>('/publix/:sr/:comp/*', async (request, reply) => {
     const file = request.params['*'];
-    if (file === 'jatos.js') return reply.type('application/javascript').send(await readFile(DOUBLE_JS, 'utf8'));
+    if (file === 'jatos.js') return reply.type('application/javascript').send(await doubleJatosJs());
     if (runOf(request.params.sr) === undefined) return refuse(reply, 400, `A study result ${request.params.sr} doesn't exist.`);
     return reply.sendFile(decodeURIComponent(file));
+  });
+
+  /** BatchActionHandler.tryUpdate for one `SESSION` message; the answers in the order JATOS sends them. */
+  const sessionAction = (msg: { id: number; version: number; versioning: boolean; patches: unknown[] }, sender: WebSocketPeer) => {
+    const fail = (errorMsg: string) => sender.send(JSON.stringify({ action: 'SESSION_FAIL', id: msg.id, version: batch.version, errorMsg }));
+    if (msg.versioning && msg.version !== batch.version) {
+      batch.versionConflicts++;
+      return fail(`Version mismatch (client version: ${msg.version}, current: ${batch.version}).`);
+    }
+    let patched: unknown;
+    try {
+      patched = patchLib.applyPatch(JSON.parse(batch.data), msg.patches);
+    } catch (error) {
+      return fail(`Failed to apply patch: ${(error as Error).message}`);
+    }
+    batch.data = JSON.stringify(patched);
+    batch.version++;
+    const update = JSON.stringify({ action: 'SESSION', patches: msg.patches, version: batch.version });
+    for (const channel of channels.values()) if (channel.registered) channel.peer.send(update);
+    sender.send(JSON.stringify({ action: 'SESSION_ACK', id: msg.id, version: batch.version }));
+  };
+
+  app.server.on('upgrade', (request, socket) => {
+    const match = /^\/publix\/([^/]+)\/batch\/open$/.exec(new URL(request.url ?? '', 'http://x').pathname);
+    const run = match === null ? undefined : runOf(match[1]);
+    if (run === undefined || done(run)) return void socket.end('HTTP/1.1 403 Forbidden\r\n\r\n');
+    const peer = acceptWebSocket(request, socket);
+    if (peer === null) return void socket.end('HTTP/1.1 400 Bad Request\r\n\r\n');
+    // One channel per study run: the next component's page replaces the previous page's.
+    channels.get(run.uuid)?.peer.close();
+    const channel = { peer, registered: false };
+    channels.set(run.uuid, channel);
+    peer.onClose = () => {
+      if (channels.get(run.uuid) === channel) channels.delete(run.uuid);
+    };
+    peer.onText = (text) => {
+      let msg: Record<string, unknown>;
+      try {
+        msg = JSON.parse(text) as Record<string, unknown>;
+      } catch {
+        return peer.send(JSON.stringify({ action: 'ERROR', errorMsg: 'Invalid JSON' }));
+      }
+      if (msg.action === 'READY') {
+        channel.registered = true;
+        return peer.send(JSON.stringify({ action: 'OPENED', data: JSON.parse(batch.data), version: batch.version }));
+      }
+      if ('heartbeat' in msg) return peer.send(JSON.stringify({ heartbeat: 'pong' }));
+      if (msg.action === 'SESSION') return sessionAction(msg as never, peer);
+      peer.send(JSON.stringify({ action: 'ERROR', errorMsg: `Unknown action ${String(msg.action)}` }));
+    };
   });
 
   const origin = await app.listen({ host: '127.0.0.1', port: 0 });
@@ -257,7 +345,9 @@ export async function startJatosDouble(jzip: string): Promise<JatosDouble> {
     study,
     studyLink: (query = {}) => `${origin}/publix/${studyCode}${Object.keys(query).length > 0 ? `?${new URLSearchParams(query)}` : ''}`,
     studyResults: () => structuredClone(results),
+    batchSession: () => ({ data: JSON.parse(batch.data) as unknown, version: batch.version, versionConflicts: batch.versionConflicts }),
     async close() {
+      for (const channel of channels.values()) channel.peer.close();
       await app.close();
       await rm(assetsRoot, { recursive: true, force: true });
     },

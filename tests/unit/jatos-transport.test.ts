@@ -1,12 +1,12 @@
 /**
  * web/src/study/jatos.ts against the JATOS double: its jatos.js runs in a small window-like
- * context in Node and talks HTTP to tests/jatos-double/server.ts, so start-up, appended
- * batches, component changes and the end are checked against the study result JATOS keeps.
+ * context in Node (tests/jatos-double/component-page.ts) and talks HTTP and WebSocket to
+ * tests/jatos-double/server.ts, so start-up, appended batches, component changes and the end
+ * are checked against the study result JATOS keeps.
  */
-import { readFile, mkdtemp, rm } from 'node:fs/promises';
+import { mkdtemp, rm } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
-import { createContext, runInContext } from 'node:vm';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { writeJatosArchive } from '../../web/deploy/jatos-package.ts';
 import { endInJatos, jatosApi, jatosHost, jatosParticipant, jatosSession, jatosTransport, type JatosApi } from '../../web/src/study/jatos.ts';
@@ -15,10 +15,9 @@ import { TransportError } from '../../web/src/study/results-transport.ts';
 import type { TrialRecord } from '../../web/src/study/study-records.ts';
 import type { UploadBatch } from '../../web/src/study/upload-wire.ts';
 import { repoRoot } from '../data-dir.ts';
+import { openComponent as openPage } from '../jatos-double/component-page.ts';
 import { writeFakeSite } from '../jatos-double/fake-site.ts';
 import { startJatosDouble, type JatosDouble } from '../jatos-double/server.ts';
-
-const JATOS_JS = path.join(repoRoot, 'tests', 'jatos-double', 'jatos.js');
 
 let work: string;
 let jatos: JatosDouble;
@@ -33,27 +32,7 @@ afterAll(async () => {
   await rm(work, { recursive: true, force: true });
 });
 
-/** A component page: what the browser gets when it follows `url` (redirects, ID cookie), with jatos.js loaded. */
-async function openComponent(url: string) {
-  let response = await fetch(url, { redirect: 'manual' });
-  while (response.status === 303) response = await fetch(new URL(response.headers.get('location')!, url), { redirect: 'manual' });
-  expect(response.status).toBe(200);
-  const pageUrl = response.url;
-  const cookie = response.headers.getSetCookie().map((c) => c.split(';')[0]).join('; ');
-  const events = new EventTarget();
-  const navigations: string[] = [];
-  const context = createContext({
-    document: { cookie },
-    location: { pathname: new URL(pageUrl).pathname, get href() { return pageUrl; }, set href(to: string) { navigations.push(to); } },
-    fetch, URL, URLSearchParams, AbortController, Event, setTimeout, clearTimeout, console,
-    addEventListener: events.addEventListener.bind(events),
-    dispatchEvent: events.dispatchEvent.bind(events),
-  });
-  context.window = context;
-  runInContext(await readFile(JATOS_JS, 'utf8'), context);
-  const runUuid = new URL(pageUrl).pathname.split('/')[2];
-  return { context, navigations, pageUrl, runUuid, run: () => jatos.studyResults().find((r) => r.uuid === runUuid)! };
-}
+const openComponent = (url: string) => openPage(jatos, url);
 
 function batch(sessionId: string, trialIds: string[]): UploadBatch {
   return {
@@ -151,6 +130,8 @@ describe('jatos.ts with the JATOS double', () => {
       startNextComponent: () => undefined,
       endStudy: () => undefined,
       endStudyAndRedirect: () => undefined,
+      batchSession: { find: () => undefined, add: () => Promise.resolve(), replace: () => Promise.resolve() },
+      batchSessionVersioning: true,
     });
     await expect(jatosSession({ jatos: api({}) })).rejects.toThrow(/JSON input names no protocol; set it to \{"protocol": "<id>"\}/);
     await expect(jatosSession({ jatos: api({ protocol: 'x' }, false) }, 50)).rejects.toThrow(/did not finish loading/);

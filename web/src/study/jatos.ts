@@ -1,16 +1,20 @@
 /**
  * The page inside JATOS 3.x (a `package:jatos` build): which protocol this component runs, who
- * the participant is, where the answers go and how the run ends. Only the part of jatos.js's
- * API this app uses is typed here (JATOS 3.11 jatos.js, result-data.js, study-run.js).
+ * the participant is, where the answers go, how the run ends, and balanced condition groups
+ * kept in JATOS's batch session. Only the part of jatos.js's API this app uses is typed here
+ * (JATOS 3.11 jatos.js, result-data.js, study-run.js, channels.js).
  *
  * The packaged index.html loads `jatos.js` before the app, so `window.jatos` exists from the
  * start; its data (component input, URL query parameters, component list) is there once
  * `jatos.onLoad` fires, after jatos.js fetched `initData`.
  */
+import { balancedChoice, type Assignment } from './conditions.ts';
+import type { Protocol } from './protocol.ts';
 import type { ResultsTransport } from './results-transport.ts';
 import type { StudyHost } from './study-app.ts';
+import type { SessionRecord } from './study-records.ts';
 import { TransportError } from './results-transport.ts';
-import type { UploadBatch } from './upload-wire.ts';
+import type { SessionHeader, UploadBatch } from './upload-wire.ts';
 
 /** A jatos.js promise: jQuery-Deferred-like in every 3.x version, and a thenable. */
 type JatosPromise = PromiseLike<unknown>;
@@ -21,6 +25,19 @@ export interface JatosComponentInfo {
   active: boolean;
   /** 1-based, as `jatos.componentPos`. */
   position: number;
+}
+
+/**
+ * The batch session: JSON shared by every study run of the batch. Reads see jatos.js's local
+ * copy; each write is one JSON Patch operation sent over the batch channel, which JATOS
+ * refuses (the promise rejects) when `batchSessionVersioning` is on and another run changed
+ * the data first.
+ */
+export interface JatosBatchSession {
+  /** The value at a JSON Pointer, undefined when there is none. */
+  find(pointer: string): unknown;
+  add(pointer: string, value: unknown): JatosPromise;
+  replace(pointer: string, value: unknown): JatosPromise;
 }
 
 /** The subset of `window.jatos` the app uses. */
@@ -42,6 +59,9 @@ export interface JatosApi {
   endStudy(): void;
   /** Ends the study run, then goes to `url` (e.g. Prolific's completion link). */
   endStudyAndRedirect(url: string): void;
+  batchSession: JatosBatchSession;
+  /** Read when a patch is sent: true sends the local version, which JATOS checks (default true). */
+  batchSessionVersioning: boolean;
 }
 
 /** The recruitment parameters a study link may carry (Prolific's names). */
@@ -140,8 +160,133 @@ export function endInJatos(start: JatosStudyStart, redirectUrl: string | undefin
   else start.api.endStudy();
 }
 
-/** What study-app.ts's `StudyOptions.host` takes: JATOS receives the answers and ends the run. */
-export function jatosHost(start: JatosStudyStart): StudyHost {
-  const transport = jatosTransport(start.api);
-  return { transport: () => transport, finish: (redirectUrl) => endInJatos(start, redirectUrl) };
+/**
+ * The batch session's field for this app's condition assignments:
+ * `{ "<protocolId>@<protocolHash>": { "<sessionId>": BatchAssignment } }`, so protocols and
+ * their revisions balance separately and a researcher's own batch-session fields stay apart.
+ */
+export const CONDITIONS_FIELD = 'mocapConditions';
+
+/** One session's place in a group (times in ms since the epoch, by the participant's clock). */
+export interface BatchAssignment {
+  condition: string;
+  assignedAt: number;
+  /** Last time a batch of this session's answers reached JATOS (at most every LAST_SEEN_EVERY_MS). */
+  lastSeenAt: number;
+  finished: boolean;
+}
+
+/** How often stored answers refresh `lastSeenAt`: each refresh is broadcast to every open run of the batch. */
+export const LAST_SEEN_EVERY_MS = 30_000;
+/** Tries of a versioned write before the assignment gives up (study-app.ts then falls back to the hash rule). */
+export const ASSIGN_ATTEMPTS = 10;
+
+export interface JatosHostOptions {
+  /** Wall clock in ms; injectable so tests can pass the abandon timeout. */
+  now?: () => number;
+  /** Waits before trying a refused write again; injectable so tests need not sleep. */
+  backoff?: (attempt: number) => Promise<void>;
+}
+
+const token = (key: string) => key.replace(/~/g, '~0').replace(/\//g, '~1');
+const protocolPointer = (s: Pick<SessionHeader, 'protocolId' | 'protocolHash'>) => `/${CONDITIONS_FIELD}/${token(`${s.protocolId}@${s.protocolHash}`)}`;
+const sessionPointer = (s: Pick<SessionHeader, 'protocolId' | 'protocolHash' | 'sessionId'>) => `${protocolPointer(s)}/${token(s.sessionId)}`;
+
+/** A balanced session keeps its place while it is finished or was heard from within the timeout. */
+export function holdsPlace(entry: BatchAssignment, nowMs: number, abandonAfterMs: number): boolean {
+  return entry.finished || nowMs - entry.lastSeenAt < abandonAfterMs;
+}
+
+/** Sends one patch with `batchSessionVersioning` set for it (jatos.js reads the flag as it sends). */
+function sendPatch(api: JatosApi, versioning: boolean, send: (b: JatosBatchSession) => JatosPromise): JatosPromise {
+  const before = api.batchSessionVersioning;
+  api.batchSessionVersioning = versioning;
+  try {
+    return send(api.batchSession);
+  } finally {
+    api.batchSessionVersioning = before;
+  }
+}
+
+/**
+ * Balanced assignment through the batch session: reads the live places of this protocol from
+ * jatos.js's copy, takes `balancedChoice`, and writes this session's entry with a versioned
+ * patch, so of two runs that chose from the same data only the first is stored; the other
+ * reads again (its copy has meanwhile received the winner's patch) and chooses anew. The
+ * missing levels of the field are created by the same single patch.
+ */
+async function assignInBatch(api: JatosApi, session: SessionRecord, protocol: Protocol, now: () => number, backoff: (attempt: number) => Promise<void>): Promise<Assignment> {
+  const conditions = protocol.conditions!;
+  const groups = conditions.groups.map((g) => g.id);
+  const abandonAfterMs = conditions.abandonAfterMinutes * 60_000;
+  let reason = '';
+  for (let attempt = 1; attempt <= ASSIGN_ATTEMPTS; attempt++) {
+    if (attempt > 1) await backoff(attempt);
+    const places = api.batchSession.find(protocolPointer(session)) as Record<string, BatchAssignment> | undefined;
+    const own = places?.[session.sessionId];
+    if (own !== undefined) return { condition: own.condition, method: 'balanced' };
+    const at = now();
+    const live = new Map<string, number>();
+    for (const entry of Object.values(places ?? {})) if (holdsPlace(entry, at, abandonAfterMs)) live.set(entry.condition, (live.get(entry.condition) ?? 0) + 1);
+    const entry: BatchAssignment = { condition: balancedChoice(groups, live), assignedAt: at, lastSeenAt: at, finished: false };
+    const [pointer, value] =
+      places !== undefined ? [sessionPointer(session), entry]
+      : api.batchSession.find(`/${CONDITIONS_FIELD}`) !== undefined ? [protocolPointer(session), { [session.sessionId]: entry }]
+      : [`/${CONDITIONS_FIELD}`, { [`${session.protocolId}@${session.protocolHash}`]: { [session.sessionId]: entry } }];
+    try {
+      await sendPatch(api, true, (b) => b.add(pointer, value));
+      return { condition: entry.condition, method: 'balanced' };
+    } catch (error) {
+      reason = typeof error === 'string' ? error : error instanceof Error ? error.message : JSON.stringify(error);
+    }
+  }
+  throw new Error(`JATOS batch session: no place stored after ${ASSIGN_ATTEMPTS} tries (${reason})`);
+}
+
+/**
+ * After a batch of answers is stored: refreshes the session's `lastSeenAt` (at most every
+ * LAST_SEEN_EVERY_MS) and sets `finished` when the batch carries the `finished` event. Only the
+ * session itself writes its entry, so the patch goes unversioned (JATOS applies it to the latest
+ * data) and cannot lose to another run's write. Sessions without an entry (no balanced
+ * conditions, or assigned by the hash rule) write nothing.
+ */
+async function touchInBatch(api: JatosApi, batch: UploadBatch, now: () => number): Promise<void> {
+  const pointer = sessionPointer(batch.session);
+  const entry = api.batchSession.find(pointer) as BatchAssignment | undefined;
+  if (entry === undefined) return;
+  const finished = entry.finished || batch.records.some((r) => r.kind === 'event' && r.event === 'finished');
+  const at = now();
+  if (finished === entry.finished && at - entry.lastSeenAt < LAST_SEEN_EVERY_MS) return;
+  await sendPatch(api, false, (b) => b.replace(pointer, { ...entry, lastSeenAt: at, finished }));
+}
+
+/**
+ * What study-app.ts's `StudyOptions.host` takes: JATOS receives the answers, balances condition
+ * groups in its batch session and ends the run. Batch-session writes go one at a time (jatos.js
+ * refuses a second versioned patch while one is pending).
+ */
+export function jatosHost(start: JatosStudyStart, options: JatosHostOptions = {}): StudyHost {
+  const { api } = start;
+  const now = options.now ?? Date.now;
+  const backoff = options.backoff ?? ((attempt) => new Promise<void>((resolve) => setTimeout(resolve, Math.random() * 150 * attempt)));
+  let writes: Promise<unknown> = Promise.resolve();
+  const serial = <T>(write: () => Promise<T>): Promise<T> => {
+    const result = writes.then(write);
+    writes = result.catch(() => undefined);
+    return result;
+  };
+  const answers = jatosTransport(api);
+  const transport: ResultsTransport = {
+    describe: answers.describe,
+    async send(batch, sendOptions) {
+      await answers.send(batch, sendOptions);
+      // The answers are stored; a lost refresh only risks the place looking abandoned later.
+      await serial(() => touchInBatch(api, batch, now)).catch((error: unknown) => console.warn('JATOS batch session: last-seen not updated', error));
+    },
+  };
+  return {
+    transport: () => transport,
+    finish: (redirectUrl) => endInJatos(start, redirectUrl),
+    assign: (session, protocol) => serial(() => assignInBatch(api, session, protocol, now, backoff)),
+  };
 }
