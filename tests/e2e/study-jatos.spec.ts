@@ -2,7 +2,8 @@
  * The JATOS package end to end: `package:jatos --mode test` of the short 2AFC protocol,
  * imported into the JATOS double, run from a study link by clicking the page's real buttons;
  * the study result must end FINISHED with every trial appended exactly once, and the result
- * data must read back into the answered trials.
+ * data must read back into the answered trials. A protocol with balanced conditions, packaged
+ * the same way, gets its groups from the double's batch session.
  */
 import { execFile } from 'node:child_process';
 import { mkdtemp, rm } from 'node:fs/promises';
@@ -12,14 +13,17 @@ import { promisify } from 'node:util';
 import { expect, test } from '@playwright/test';
 import { hasMocapData, repoRoot } from '../data-dir.ts';
 import { startJatosDouble, type JatosDouble } from '../jatos-double/server.ts';
+import { CONDITIONS_FIELD, type BatchAssignment } from '../../web/src/study/jatos.ts';
 import { parseJatosResults } from '../../web/src/study/results-export.ts';
 import type { UploadBatch } from '../../web/src/study/upload-wire.ts';
 import { answerTrial, watchForErrors } from './study-helpers.ts';
 
 const PROTOCOL = 'study-protocols/test/2afc-fast.json';
+const CONDITIONS_PROTOCOL = 'study-protocols/test/2afc-conditions-fast.json';
 
 let work: string;
 let jatos: JatosDouble;
+let conditionsJatos: JatosDouble;
 
 test.describe('2AFC study inside JATOS', () => {
   test.skip(!hasMocapData, 'needs MOCAP_DATA_DIR');
@@ -27,13 +31,18 @@ test.describe('2AFC study inside JATOS', () => {
   test.beforeAll(async () => {
     test.setTimeout(900_000); // builds the codec (cargo, WASM) and the app
     work = await mkdtemp(path.join(tmpdir(), 'study-jatos-e2e-'));
-    const jzip = path.join(work, 'study.jzip');
-    await promisify(execFile)('node', ['web/run-ts.mjs', 'web/deploy/package-jatos-cli.ts', '--out', jzip, '--mode', 'test', PROTOCOL], { cwd: repoRoot, maxBuffer: 1 << 26 });
-    jatos = await startJatosDouble(jzip);
+    const packaged = async (protocol: string, name: string) => {
+      const jzip = path.join(work, name);
+      await promisify(execFile)('node', ['web/run-ts.mjs', 'web/deploy/package-jatos-cli.ts', '--out', jzip, '--mode', 'test', protocol], { cwd: repoRoot, maxBuffer: 1 << 26 });
+      return startJatosDouble(jzip);
+    };
+    jatos = await packaged(PROTOCOL, 'study.jzip');
+    conditionsJatos = await packaged(CONDITIONS_PROTOCOL, 'conditions.jzip');
   });
 
   test.afterAll(async () => {
     await jatos?.close();
+    await conditionsJatos?.close();
     if (work !== undefined) await rm(work, { recursive: true, force: true });
   });
 
@@ -85,6 +94,28 @@ test.describe('2AFC study inside JATOS', () => {
       expect(r.response).toContain(answered[i].choice);
       expect(JSON.parse(r.recruitment)).toEqual({ PROLIFIC_PID: 'pp-jatos-1', STUDY_ID: 's1', SESSION_ID: 'se1' });
     }
+    expect(errors).toEqual([]);
+  });
+
+  test('balanced conditions: two participants in turn get the two groups from the batch session, recorded as balanced', async ({ page }) => {
+    test.setTimeout(240_000);
+    const errors = watchForErrors(page);
+    for (const [n, expected] of [[1, 'start-90'], [2, 'start-95']] as const) {
+      await page.goto(conditionsJatos.studyLink({ automation: '1', fast: '1', participant: `pp-cond-${n}` }));
+      for (let index = 0; ; index++) {
+        const step = await answerTrial(page, index, () => page.getByTestId('choose-left').click({ timeout: 10_000 }));
+        if (step.done) break;
+      }
+      await expect(page.getByTestId('jatos-end')).toBeVisible({ timeout: 60_000 });
+      const run = conditionsJatos.studyResults()[n - 1];
+      expect(run.state).toBe('FINISHED');
+      const records = parseJatosResults(run.componentResults[0].data);
+      expect(records.length).toBeGreaterThan(0);
+      for (const r of records) expect({ condition: r.assignedCondition, assignment: r.assignment }).toEqual({ condition: expected, assignment: 'balanced' });
+    }
+    // The batch session holds both places, the first one finished (it still counts, so the second got the other group).
+    const places = Object.values((conditionsJatos.batchSession().data as Record<string, Record<string, Record<string, BatchAssignment>>>)[CONDITIONS_FIELD])[0];
+    expect(Object.values(places).map((p) => [p.condition, p.finished])).toEqual([['start-90', true], ['start-95', true]]);
     expect(errors).toEqual([]);
   });
 });
