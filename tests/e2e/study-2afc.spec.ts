@@ -125,7 +125,7 @@ test.describe('2AFC staircase study', () => {
 
   test('an unknown protocol or a missing participant id is reported, naming what is wrong', async ({ page }) => {
     await page.goto('/?study=no-such-study&participant=p1');
-    await expect(page.getByTestId('study-error')).toContainText('no protocol "no-such-study"; available: 2afc-fast, 2afc-staircase-et, 2afc-staircase-et-limb-scaling, ');
+    await expect(page.getByTestId('study-error')).toContainText(/no protocol "no-such-study"; available: (\S+, )*2afc-fast, 2afc-staircase-et, 2afc-staircase-et-limb-scaling, /);
     await page.goto('/?study=2afc-fast');
     await expect(page.getByTestId('study-error')).toContainText('participant:');
   });

@@ -105,7 +105,8 @@ test.describe('a study build on a plain static host (no receiver)', () => {
       await expect(page.getByTestId('completion-status')).toContainText('could not be sent');
       await expect(page.getByTestId('completion-continue')).toBeVisible();
       const state = await page.evaluate(() => (window as Automated).__studyAutomation!.state());
-      expect(state.upload).toMatchObject({ state: 'stopped', pending: answered + 2 });
+      // Every trial and three session events (started, environment, finished) wait in the outbox.
+      expect(state.upload).toMatchObject({ state: 'stopped', pending: answered + 3 });
       expect(parseResults(await downloadText(page, 'export-csv'))).toHaveLength(answered);
     } finally {
       await host.stop();

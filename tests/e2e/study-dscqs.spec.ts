@@ -22,6 +22,14 @@ async function runObserver(browser: Browser, participant: string): Promise<strin
       const reference = random() < 0.7 ? 5 : 4;
       const compressed = Math.max(1, Math.min(5, (trial.level >= 0.1 ? 4 : 2) + Math.floor(random() * 3) - 1));
       const [a, b] = trial.referenceSide === 'A' ? [reference, compressed] : [compressed, reference];
+      if (participant === 'd3') {
+        // By keyboard (README "Keyboard"): a digit rates A and moves on to B, ←/→ walk B's scale, Enter is Next.
+        await page.keyboard.press(String(a));
+        for (let step = 0; step < b; step++) await page.keyboard.press('ArrowRight');
+        for (const id of [`rate-a-${a}`, `rate-b-${b}`]) await expect(page.getByTestId(id)).toHaveClass(/selected/, { timeout: 5_000 });
+        await page.keyboard.press('Enter');
+        return;
+      }
       for (const id of [`rate-a-${a}`, `rate-b-${b}`]) {
         await page.getByTestId(id).click({ timeout: 10_000 });
         await expect(page.getByTestId(id)).toHaveClass(/selected/, { timeout: 5_000 });

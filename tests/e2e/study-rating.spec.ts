@@ -31,7 +31,14 @@ test.describe('rating procedure (crowd layout) and completion redirect', () => {
     for (let index = 0; index < 4; index++) {
       const step = await answerTrial(page, index, async () => {
         questions[index] = (await page.locator('[data-testid="study"] h1').textContent()) ?? '';
-        await page.getByTestId(index % 2 === 0 ? 'rate-4' : 'rate-2').click({ timeout: 10_000 });
+        // By mouse, then by keyboard (README "Keyboard"): ←/→ walk the half-point scale and Enter answers, a digit answers at once.
+        if (index === 0) await page.getByTestId('rate-4').click({ timeout: 10_000 });
+        else if (index === 2) await page.keyboard.press('4');
+        else {
+          for (let step = 0; step < (index === 1 ? 3 : 4); step++) await page.keyboard.press('ArrowRight');
+          await expect(page.getByTestId(index === 1 ? 'rate-2' : 'rate-2.5')).toHaveClass(/highlighted/);
+          await page.keyboard.press('Enter');
+        }
       });
       // The fourth answer ends the study, and the redirect can beat the check that it was stored:
       // then the helper finds the page gone ('left'); the records read below show it was stored.
@@ -44,7 +51,7 @@ test.describe('rating procedure (crowd layout) and completion redirect', () => {
     expect(records).toHaveLength(4);
     expect(records.map((r) => r.run)).toEqual(['overall', 'overall', 'back', 'back']);
     expect(new Set(records.map((r) => r.caseId))).toEqual(new Set(['near', 'far']));
-    expect(records.map((r) => r.score)).toEqual([4, 2, 4, 2]);
+    expect(records.map((r) => r.score)).toEqual([4, 2, 4, 2.5]);
     expect(new Set(records.map((r) => r.trialId)).size).toBe(4);
     expect(questions.slice(2)).toEqual(['How natural do the two characters at the back look?', 'How natural do the two characters at the back look?']);
     expect(errors).toEqual([]);
