@@ -11,7 +11,7 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { writeJatosArchive } from '../../web/deploy/jatos-package.ts';
-import { CONDITIONS_FIELD, jatosHost, jatosSession, LAST_SEEN_EVERY_MS, type BatchAssignment } from '../../web/src/study/jatos.ts';
+import { ASSIGN_ATTEMPTS, CONDITIONS_FIELD, jatosHost, jatosSession, LAST_SEEN_EVERY_MS, type BatchAssignment, type JatosApi, type JatosStudyStart } from '../../web/src/study/jatos.ts';
 import { protocolHash, validateProtocol, type Protocol } from '../../web/src/study/protocol.ts';
 import type { StudyHost } from '../../web/src/study/study-app.ts';
 import type { SessionRecord } from '../../web/src/study/study-records.ts';
@@ -160,5 +160,19 @@ describe('balanced conditions in the JATOS batch session', () => {
     const spread = Object.values(counts(live));
     expect(Math.max(...spread) - Math.min(...spread)).toBeLessThanOrEqual(1);
     console.log(`jatos-conditions: ${jatos.batchSession().versionConflicts - conflictsBefore} stale-version refusals retried; live ${JSON.stringify(counts(live))}`);
+  });
+
+  it('without an open batch channel every write is refused: the assignment gives up with the reason (study-app then uses the hash rule)', async () => {
+    let tries = 0;
+    const refuse = () => {
+      tries++;
+      return Promise.reject("Can't send batch session patch. No open batch channel.");
+    };
+    const api = { batchSession: { find: () => undefined, add: refuse, replace: refuse }, batchSessionVersioning: true } as unknown as JatosApi;
+    const host = jatosHost({ api } as JatosStudyStart, { now: () => clock });
+    const p = await participant('pp-offline');
+    await expect(host.assign!(p.session, protocol)).rejects.toThrow(`no place stored after ${ASSIGN_ATTEMPTS} tries (Can't send batch session patch. No open batch channel.)`);
+    expect(tries).toBe(ASSIGN_ATTEMPTS);
+    expect(api.batchSessionVersioning).toBe(true);
   });
 });

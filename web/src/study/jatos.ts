@@ -184,16 +184,17 @@ export const ASSIGN_ATTEMPTS = 10;
 export interface JatosHostOptions {
   /** Wall clock in ms; injectable so tests can pass the abandon timeout. */
   now?: () => number;
-  /** Waits before trying a refused write again; injectable so tests need not sleep. */
-  backoff?: (attempt: number) => Promise<void>;
 }
+
+/** Before try `attempt` of a refused write: random, so runs that collided do not collide again in step. */
+const backoff = (attempt: number) => new Promise<void>((resolve) => setTimeout(resolve, Math.random() * 150 * attempt));
 
 const token = (key: string) => key.replace(/~/g, '~0').replace(/\//g, '~1');
 const protocolPointer = (s: Pick<SessionHeader, 'protocolId' | 'protocolHash'>) => `/${CONDITIONS_FIELD}/${token(`${s.protocolId}@${s.protocolHash}`)}`;
 const sessionPointer = (s: Pick<SessionHeader, 'protocolId' | 'protocolHash' | 'sessionId'>) => `${protocolPointer(s)}/${token(s.sessionId)}`;
 
 /** A balanced session keeps its place while it is finished or was heard from within the timeout. */
-export function holdsPlace(entry: BatchAssignment, nowMs: number, abandonAfterMs: number): boolean {
+function holdsPlace(entry: BatchAssignment, nowMs: number, abandonAfterMs: number): boolean {
   return entry.finished || nowMs - entry.lastSeenAt < abandonAfterMs;
 }
 
@@ -215,7 +216,7 @@ function sendPatch(api: JatosApi, versioning: boolean, send: (b: JatosBatchSessi
  * reads again (its copy has meanwhile received the winner's patch) and chooses anew. The
  * missing levels of the field are created by the same single patch.
  */
-async function assignInBatch(api: JatosApi, session: SessionRecord, protocol: Protocol, now: () => number, backoff: (attempt: number) => Promise<void>): Promise<Assignment> {
+async function assignInBatch(api: JatosApi, session: SessionRecord, protocol: Protocol, now: () => number): Promise<Assignment> {
   const conditions = protocol.conditions!;
   const groups = conditions.groups.map((g) => g.id);
   const abandonAfterMs = conditions.abandonAfterMinutes * 60_000;
@@ -268,7 +269,6 @@ async function touchInBatch(api: JatosApi, batch: UploadBatch, now: () => number
 export function jatosHost(start: JatosStudyStart, options: JatosHostOptions = {}): StudyHost {
   const { api } = start;
   const now = options.now ?? Date.now;
-  const backoff = options.backoff ?? ((attempt) => new Promise<void>((resolve) => setTimeout(resolve, Math.random() * 150 * attempt)));
   let writes: Promise<unknown> = Promise.resolve();
   const serial = <T>(write: () => Promise<T>): Promise<T> => {
     const result = writes.then(write);
@@ -287,6 +287,6 @@ export function jatosHost(start: JatosStudyStart, options: JatosHostOptions = {}
   return {
     transport: () => transport,
     finish: (redirectUrl) => endInJatos(start, redirectUrl),
-    assign: (session, protocol) => serial(() => assignInBatch(api, session, protocol, now, backoff)),
+    assign: (session, protocol) => serial(() => assignInBatch(api, session, protocol, now)),
   };
 }
