@@ -1,7 +1,8 @@
 /**
  * The codec worker's handlers on the real WASM build and a real clip (CMU 05_02): a clip's
  * session frees everything derived from it when the clip is replaced or released, answers
- * carry only buffers of their own (so the worker can move them to the page), and the crowd
+ * carry only buffers of their own (so the worker can move them to the page), a slow codec is
+ * answered with a window preview whose figures follow, and the crowd
  * and streaming views encode once per setting with the codec the descriptors call embedded.
  */
 import { readFileSync } from 'node:fs';
@@ -85,6 +86,29 @@ describe.skipIf(!hasMocapData)("the codec worker's handlers on 05_02", () => {
     expect(handle({ kind: 'crowd', clipKey: 'a', distances: [1, 8], totalKbps: 32 }, worker).characters[0].streamBytes).toBe(
       crowd.characters[0].streamBytes,
     );
+    handle({ kind: 'releaseClip', clipKey: 'a' }, worker);
+  });
+
+  it('answers a slow codec with a window preview: its frames only, its figures asked after, dropped by the next whole-clip decode', () => {
+    const worker = freshWorker();
+    const clip = handle({ kind: 'loadClip', clipKey: 'a', source }, worker);
+    // As if a whole-clip picture had taken a second: every knob move is previewed.
+    worker.clips.get('a').notePicture('wavelet', clip.frameCount, 1000);
+    const picture = moveToPage(handle({ kind: 'decode', clipKey: 'a', codec: 'wavelet', params: { alpha: 0.3 }, rig: true, previewFrame: 100 }, worker));
+    expect(picture.window).toBeDefined();
+    const { firstFrame, frameCount } = picture.window!;
+    expect(firstFrame).toBeLessThanOrEqual(100);
+    expect(firstFrame + frameCount).toBeGreaterThan(100);
+    expect(picture.decoded.frameCount).toBe(frameCount);
+    expect(picture.decoded.rig?.localRotations.length).toBe(frameCount * clip.jointCount * 4);
+    // Measured from the session's own copies: the answer's stream was moved to the page.
+    const figures = handle({ kind: 'windowFigures', clipKey: 'a' }, worker);
+    expect(figures).toMatchObject({ firstFrame, frameCount });
+    expect(figures.cr).toBeGreaterThan(1);
+    expect(picture.stream.length).toBeGreaterThan(0);
+    // The direct encode after the knob rests is a whole-clip decode: no window preview since.
+    handle({ kind: 'evaluate', clipKey: 'a', codec: 'wavelet', params: { alpha: 0.3 } }, worker);
+    expect(() => handle({ kind: 'windowFigures', clipKey: 'a' }, worker)).toThrow('no window preview');
     handle({ kind: 'releaseClip', clipKey: 'a' }, worker);
   });
 

@@ -117,12 +117,13 @@ describe.skipIf(!hasMocapData)('slice, splice and a primitives window on 02_01',
       expect(preview.decoded.frameCount).toBe(window.frameCount);
       expect(preview.decoded.positionsCm()).toEqual(direct.positionsCm());
       const report = JSON.parse(part.errorAgainst(direct)) as { pos_err_mean_cm: number };
-      expect(preview.figures).toMatchObject(window);
-      expect(preview.figures.errMeanCm).toBeCloseTo(report.pos_err_mean_cm, 9);
+      expect(preview.figures()).toMatchObject(window);
+      expect(preview.figures().errMeanCm).toBeCloseTo(report.pos_err_mean_cm, 9);
       expect(preview.stream).toEqual(wasm.encodeClip(part, 'primitives', JSON.stringify(params)));
-      expect(preview.figures.cr).toBeGreaterThan(1);
+      expect(preview.figures().cr).toBeGreaterThan(1);
     } finally {
-      for (const c of [preview.decoded, part, direct]) c.free();
+      preview.free();
+      for (const c of [part, direct]) c.free();
     }
   });
 
@@ -133,19 +134,19 @@ describe.skipIf(!hasMocapData)('slice, splice and a primitives window on 02_01',
     const preview = decodeStreamWindow(module, clip, cut, { firstFrame: 140, frameCount: 20 });
     try {
       // 128-frame segments: frames 140–159 lie in the second, 128–255.
-      expect(preview.figures).toMatchObject({ firstFrame: 128, frameCount: 128, encodeMs: 0 });
+      expect(preview.figures()).toMatchObject({ firstFrame: 128, frameCount: 128, encodeMs: 0 });
       expect(preview.decoded.positionsCm()).toEqual(whole.positionsCm().slice(128 * perFrame, 256 * perFrame));
       expect(preview.stream).toBe(cut);
       const part = clip.slice(128, 128);
       const errors = JSON.parse(part.errorAgainst(preview.decoded)) as { pos_err_mean_cm: number; pos_err_max_cm: number };
       part.free();
-      expect(preview.figures.errMeanCm).toBe(errors.pos_err_mean_cm);
-      expect(preview.figures.errMaxCm).toBe(errors.pos_err_max_cm);
-      expect(preview.figures.cr).toBeGreaterThan(20);
-      expect(preview.figures.cr).toBeLessThan(80);
+      expect(preview.figures().errMeanCm).toBe(errors.pos_err_mean_cm);
+      expect(preview.figures().errMaxCm).toBe(errors.pos_err_max_cm);
+      expect(preview.figures().cr).toBeGreaterThan(20);
+      expect(preview.figures().cr).toBeLessThan(80);
     } finally {
       whole.free();
-      preview.decoded.free();
+      preview.free();
     }
   });
 });

@@ -76,6 +76,11 @@ export type CodecRequestBody =
       embeddedCut?: boolean;
       previewFrame?: number;
     }
+  /**
+   * The figures of the clip's newest window preview (a `decode` answered with `window`), asked
+   * once that picture is on screen: measuring is most of a window's cost.
+   */
+  | { kind: 'windowFigures'; clipKey: string }
   /** Where a `spiht` stream's bits went (`spihtBitAllocation`): spent bits per channel and joint. */
   | { kind: 'bitAllocation'; stream: Uint8Array }
   /**
@@ -120,8 +125,9 @@ export interface CodecAnswers {
   releaseClip: null;
   blend: BlendAnswer;
   evaluate: { report: EvaluationReport; decoded: SkeletonMotion; stream: Uint8Array };
-  /** With `window`, `stream` is the window's stream and `decoded` the window's frames only. */
-  decode: { decoded: SkeletonMotion; stream: Uint8Array; cut?: boolean; window?: WindowFigures };
+  /** With `window`, `stream` is the window's stream (or the cut it is decoded from) and `decoded` the window's frames only. */
+  decode: { decoded: SkeletonMotion; stream: Uint8Array; cut?: boolean; window?: FrameWindow };
+  windowFigures: WindowFigures;
   bitAllocation: BitAllocation;
   measure: EvaluationReport;
   exportDecodedBvh: string;
@@ -139,10 +145,14 @@ export interface BlendAnswer {
   blendMs: number;
 }
 
-/** A window preview's frames and its figures: of the window's own encode, not the whole clip's. */
-export interface WindowFigures {
+/** Frames `firstFrame` … `firstFrame + frameCount - 1` of a clip. */
+export interface FrameWindow {
   firstFrame: number;
   frameCount: number;
+}
+
+/** A window preview's frames and its figures: of the window's own encode (or cut segments), not the whole clip's. */
+export interface WindowFigures extends FrameWindow {
   cr: number;
   kbps: number;
   errMeanCm: number;

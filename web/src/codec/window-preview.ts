@@ -8,15 +8,15 @@
  * full encode once the knob rests, as it does after a `spiht` cut.
  *
  * The rule is per codec and clip, from measured speed: the newest picture (whole clip or
- * window) gives the worker's ms per frame for a picture — encode or cut, decode, bone data and,
- * for a window, its figures. A codec whose whole-clip picture would take longer than
+ * window) gives the worker's ms per frame for a picture — encode or cut, decode and bone data
+ * (a window's figures come after it, `WindowDecode.figures`). A codec whose whole-clip picture would take longer than
  * PICTURE_BUDGET_MS is previewed, in a window of about that time, unless that window would be
  * half the clip or more. Without a measurement the clip is coded whole, which provides the
  * measurement.
  */
 import type { CodecModule, CodecParams, EvaluationReport, WasmClip } from './wasm-codec.ts';
 import type { ErrorReport } from './boundary-types.ts';
-import type { WindowFigures } from './codec-protocol.ts';
+import type { FrameWindow, WindowFigures } from './codec-protocol.ts';
 
 /**
  * Worker time a picture may take while the knob moves. The issue's target is a picture 100 ms
@@ -33,11 +33,6 @@ export const MAX_WINDOW_SECONDS = 2.5;
 /** The window starts this share of its length before the playhead, so playback runs into it. */
 const LEAD_SHARE = 0.1;
 
-export interface FrameWindow {
-  firstFrame: number;
-  frameCount: number;
-}
-
 /** Which frames to preview: `frames` frames (at most the clip) starting shortly before `playhead`. */
 export function windowAround(playhead: number, frames: number, clipFrames: number): FrameWindow {
   const frameCount = Math.max(1, Math.min(Math.round(frames), clipFrames));
@@ -46,14 +41,37 @@ export function windowAround(playhead: number, frames: number, clipFrames: numbe
   return { firstFrame, frameCount };
 }
 
-export interface WindowDecode {
-  /** The window's frames alone, decoded. The caller frees it. */
-  decoded: WasmClip;
-  stream: Uint8Array;
-  figures: WindowFigures;
+/**
+ * A window's decode, and what its figures are measured from. The figures (the error
+ * computation: half a window picture's time or more) are asked once the picture is on screen,
+ * as a whole clip's are, so they do not delay it. Holds WASM clips: `free()` it.
+ */
+export class WindowDecode {
+  private measured: WindowFigures | undefined;
+
+  constructor(
+    /** The window's frames alone, decoded. */
+    readonly decoded: WasmClip,
+    /** The original's same frames. */
+    private readonly part: WasmClip,
+    readonly stream: Uint8Array,
+    readonly window: FrameWindow,
+    private readonly measure: (part: WasmClip, decoded: WasmClip) => Omit<WindowFigures, keyof FrameWindow>,
+  ) {}
+
+  /** The window's own figures, measured on the first call. */
+  figures(): WindowFigures {
+    this.measured ??= { ...this.window, ...this.measure(this.part, this.decoded) };
+    return this.measured;
+  }
+
+  free(): void {
+    this.decoded.free();
+    this.part.free();
+  }
 }
 
-/** Encodes and decodes `window` of `clip` alone; the figures are the window's, measured on its own stream. */
+/** Encodes and decodes `window` of `clip` alone; its figures are those of its own stream. */
 export function decodeWindow(module: CodecModule, clip: WasmClip, codec: string, params: CodecParams, window: FrameWindow): WindowDecode {
   const part = clip.slice(window.firstFrame, window.frameCount);
   try {
@@ -61,24 +79,15 @@ export function decodeWindow(module: CodecModule, clip: WasmClip, codec: string,
     const stream = module.encodeClip(part, codec, JSON.stringify(params));
     const encodeMs = performance.now() - started;
     const decoded = module.decodeStream(stream);
-    try {
-      const decodeMs = performance.now() - started - encodeMs;
-      const measured = JSON.parse(module.measureDecoded(part, codec, JSON.stringify(params), stream, decoded, encodeMs, decodeMs)) as EvaluationReport;
-      const figures: WindowFigures = {
-        ...window,
-        cr: measured.cr,
-        kbps: measured.kbps,
-        errMeanCm: measured.pos_err_mean_cm,
-        errMaxCm: measured.pos_err_max_cm,
-        encodeMs,
-      };
-      return { decoded, stream, figures };
-    } catch (error) {
-      decoded.free();
-      throw error;
-    }
-  } finally {
+    const decodeMs = performance.now() - started - encodeMs;
+    const kept = stream.slice(); // the worker's answer moves `stream` to the page
+    return new WindowDecode(decoded, part, stream, window, (original, decodedWindow) => {
+      const report = JSON.parse(module.measureDecoded(original, codec, JSON.stringify(params), kept, decodedWindow, encodeMs, decodeMs)) as EvaluationReport;
+      return { cr: report.cr, kbps: report.kbps, errMeanCm: report.pos_err_mean_cm, errMaxCm: report.pos_err_max_cm, encodeMs };
+    });
+  } catch (error) {
     part.free();
+    throw error;
   }
 }
 
@@ -112,26 +121,12 @@ export function decodeStreamWindow(module: CodecModule, clip: WasmClip, stream: 
     const whole = decoder.toClip(samples);
     const decoded = whole.slice(firstFrame, frameCount);
     whole.free();
-    const part = clip.slice(firstFrame, frameCount);
-    try {
-      const errors = JSON.parse(part.errorAgainst(decoded)) as ErrorReport;
-      const seconds = frameCount / clip.frameRate;
-      const figures: WindowFigures = {
-        firstFrame,
-        frameCount,
-        cr: (channels * frameCount * 4) / bytes,
-        kbps: (bytes * 8) / 1000 / seconds,
-        errMeanCm: errors.pos_err_mean_cm,
-        errMaxCm: errors.pos_err_max_cm,
-        encodeMs: 0,
-      };
-      return { decoded, stream, figures };
-    } catch (error) {
-      decoded.free();
-      throw error;
-    } finally {
-      part.free();
-    }
+    const seconds = frameCount / clip.frameRate;
+    return new WindowDecode(decoded, clip.slice(firstFrame, frameCount), stream, { firstFrame, frameCount }, (original, decodedWindow) => {
+      const errors = JSON.parse(original.errorAgainst(decodedWindow)) as ErrorReport;
+      const cr = (channels * frameCount * 4) / bytes;
+      return { cr, kbps: (bytes * 8) / 1000 / seconds, errMeanCm: errors.pos_err_mean_cm, errMaxCm: errors.pos_err_max_cm, encodeMs: 0 };
+    });
   } finally {
     decoder.free();
   }

@@ -211,26 +211,31 @@ export class KnobSession {
     if (inputAt !== undefined) this.latency.record(shownAt - inputAt);
     this.events.latency(this.latency.summary());
     if (!wanted()) return;
-    // The figures of the picture on screen: the worker measures the stream it just decoded.
-    // Asked only once the picture is drawn: on a machine with few cores, measuring while the
-    // picture renders slowed it by about one frame (bench:playground, pageAfterAnswerMs).
-    // A window preview has only the window's (in its answer); the whole clip's wait for the direct encode.
-    const figures =
-      window === undefined ? this.client.call({ kind: 'measure', clipKey: clip.key, codec: codec.name, params, ofPicture: true }, 'report') : undefined;
+    // The figures of the picture on screen, asked only once it is drawn: on a machine with few
+    // cores, measuring while the picture renders slowed it by about one frame (bench:playground,
+    // pageAfterAnswerMs). A whole clip's: the worker measures the stream it just decoded. A window
+    // preview's: the window's own; the whole clip's wait for the direct encode.
+    const windowFigures = window && this.client.call({ kind: 'windowFigures', clipKey: clip.key }, 'report');
+    const figures = window ? undefined : this.client.call({ kind: 'measure', clipKey: clip.key, codec: codec.name, params, ofPicture: true }, 'report');
     const describe = `${describeClip(clip)} · ${codec.name} ${codec.knob}=${knobValue}`;
     const frames = window && `preview of frames ${window.firstFrame}–${window.firstFrame + window.frameCount - 1}`;
     const approximation = cut ? ['cut of one encode', frames].filter(Boolean).join(', ') : frames;
+    const shownAfter = `shown after ${Math.round(codecMs)} ms; the full encode follows when the knob rests`;
     if (approximation === undefined) {
       this.events.status(`${describe} decoded in ${Math.round(codecMs)} ms`);
     } else {
-      const windowFigures = window
-        ? ` (window only: ${formatRatio(window.cr)}, mean error ${formatCm(window.errMeanCm)}, max ${formatCm(window.errMaxCm)}; ` +
-          `the figures below are the previous full encode's)`
-        : '';
-      this.events.status(`${describe}: ${approximation}${windowFigures} shown after ${Math.round(codecMs)} ms; the full encode follows when the knob rests`);
+      this.events.status(`${describe}: ${approximation} ${shownAfter}`);
       if (window) this.events.figuresStale();
       const shown = `its ${approximation} was on screen after ${Math.round(codecMs)} ms`;
       this.directEncodeTimer = setTimeout(() => void this.encodeDirectly(at, inputAt, describe, shown).catch((error: unknown) => this.events.error(error)), REST_BEFORE_DIRECT_ENCODE_MS);
+    }
+    if (windowFigures !== undefined) {
+      // Superseded (stale) once the direct encode is asked: its status then stands.
+      const measured = await this.unlessStale(windowFigures, wanted);
+      if (measured === undefined) return;
+      const own = `window only: ${formatRatio(measured.cr)}, mean error ${formatCm(measured.errMeanCm)}, max ${formatCm(measured.errMaxCm)}`;
+      this.events.status(`${describe}: ${approximation} (${own}; the figures below are the previous full encode's) ${shownAfter}`);
+      return;
     }
     const report = figures && (await this.unlessStale(figures, wanted));
     if (report === undefined) return;

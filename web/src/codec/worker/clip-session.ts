@@ -5,7 +5,8 @@
 import type { CodecModule, CodecParams, EvaluationReport, WasmClip } from '../wasm-codec.ts';
 import { DecodedFigures } from '../decoded-figures.ts';
 import { EmbeddedCuts } from '../embedded-cuts.ts';
-import { WindowPreviews, type FrameWindow } from '../window-preview.ts';
+import type { FrameWindow, WindowFigures } from '../codec-protocol.ts';
+import { WindowPreviews, type WindowDecode } from '../window-preview.ts';
 
 /** The views that encode the clip once and reuse that stream while their settings stay. */
 export type SourcePurpose = 'crowd' | 'streaming';
@@ -21,6 +22,8 @@ export interface DecodedPicture {
 export class ClipSession {
   /** The newest whole-clip decode (never a window preview): exported as BVH. */
   private decoded: WasmClip | undefined;
+  /** The newest window preview, when it came after the newest whole-clip decode: its figures are asked next. */
+  private window: WindowDecode | undefined;
   private readonly sources = new Map<SourcePurpose, { settings: string; stream: Uint8Array }>();
   // The helpers below are keyed by clip; each session has its own, holding this clip only.
   private readonly cuts = new EmbeddedCuts();
@@ -37,6 +40,7 @@ export class ClipSession {
     this.clip.free();
     this.decoded?.free();
     this.decoded = undefined;
+    this.dropWindow();
   }
 
   /** An embedded codec's knob value as a cut of one cached encode, or undefined (embedded-cuts.ts). */
@@ -61,8 +65,26 @@ export class ClipSession {
   keepDecoded(codec: string, clip: WasmClip, picture?: DecodedPicture): void {
     this.decoded?.free();
     this.decoded = clip;
+    this.dropWindow();
     if (picture === undefined) this.pictures.release(this.key);
     else this.pictures.keep(this.key, codec, picture.params, picture.stream, picture.encodeMs, picture.decodeMs);
+  }
+
+  /** Keeps `preview` (the session now owns it) as the newest picture, until its figures are asked or a later one comes. */
+  keepWindow(preview: WindowDecode): void {
+    this.dropWindow();
+    this.window = preview;
+  }
+
+  /** The figures of the newest window preview. */
+  windowFigures(): WindowFigures {
+    if (this.window === undefined) throw new Error('no window preview since the last whole-clip decode');
+    return this.window.figures();
+  }
+
+  private dropWindow(): void {
+    this.window?.free();
+    this.window = undefined;
   }
 
   /** The report of the newest decode when it is exactly `codec` with `params`, else undefined. */

@@ -62,11 +62,10 @@ const handlers: { [K in CodecRequestKind]: Handler<K> } = {
     if (window !== undefined) {
       // A cut is decoded where the window is; other codecs encode the window alone.
       const preview = cut ? decodeStreamWindow(module, session.clip, cut, window) : decodeWindow(module, session.clip, codec, params, window);
-      return freeAfter(preview.decoded, (decodedWindow) => {
-        const decoded = skeletonMotion(decodedWindow, rig === true);
-        session.notePicture(codec, preview.figures.frameCount, performance.now() - started);
-        return { decoded, stream: preview.stream, cut: cut !== undefined, window: preview.figures };
-      });
+      session.keepWindow(preview);
+      const decoded = skeletonMotion(preview.decoded, rig === true);
+      session.notePicture(codec, preview.window.frameCount, performance.now() - started);
+      return { decoded, stream: preview.stream, cut: cut !== undefined, window: preview.window };
     }
     const stream = cut ?? module.encodeClip(session.clip, codec, JSON.stringify(params));
     const encodeMs = performance.now() - started;
@@ -76,6 +75,7 @@ const handlers: { [K in CodecRequestKind]: Handler<K> } = {
     session.notePicture(codec, session.clip.frameCount, performance.now() - started);
     return { decoded, stream, cut: cut !== undefined };
   },
+  windowFigures: ({ clipKey }, { clips }) => clips.get(clipKey).windowFigures(),
   bitAllocation: ({ stream }, { module }) => JSON.parse(module.spihtBitAllocation(stream)) as BitAllocation,
   measure: ({ clipKey, codec, params, ofPicture }, { module, clips }) => {
     const session = clips.get(clipKey);
