@@ -75,7 +75,7 @@ export async function passPages(page: Page): Promise<string> {
       continue;
     }
     const p = await phase(page);
-    const control = { consent: 'consent-accept', instructions: null, break: 'next', debrief: 'next' }[p as 'consent'];
+    const control = { consent: 'consent-accept', instructions: null, break: 'next', 'next-part': 'next', debrief: 'next' }[p as 'consent'];
     if (control === undefined) return p;
     const target = control === null ? page.locator('[data-testid="next"], [data-testid="start"]').first() : page.getByTestId(control);
     await target.click({ timeout: 5_000 }).catch(() => undefined);

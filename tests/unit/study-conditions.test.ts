@@ -5,18 +5,16 @@
  * outbox, sender and HTTP client, with a clock the test moves past the abandon timeout.
  */
 import 'fake-indexeddb/auto';
-import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import { readFileSync } from 'node:fs';
 import path from 'node:path';
-import type { FastifyInstance } from 'fastify';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { createStudyServer } from '../../web/server/study-server.ts';
 import { hashAssignment, mergeOverrides } from '../../web/src/study/conditions.ts';
 import { httpAssign, httpTransport } from '../../web/src/study/http-transport.ts';
-import { protocolForCondition, protocolHash, validateProtocol, type Protocol } from '../../web/src/study/protocol.ts';
+import { protocolForCondition, validateProtocol, type Protocol } from '../../web/src/study/protocol.ts';
 import { StudySession } from '../../web/src/study/study-session.ts';
 import { StudyStore } from '../../web/src/study/study-store.ts';
 import { UploadSender } from '../../web/src/study/upload-sender.ts';
+import { FIXTURE_PREFIX, startReceiverFixture, type ReceiverFixture } from './receiver-fixture.ts';
 
 const repoRoot = path.resolve(import.meta.dirname, '..', '..');
 const ABANDON_MINUTES = 30;
@@ -87,35 +85,20 @@ describe('condition overrides', () => {
 });
 
 describe('balanced assignment by the self-hosted receiver', () => {
-  let work: string;
-  let app: FastifyInstance;
+  let receiver: ReceiverFixture;
   let origin: string;
-  let clock = Date.parse('2026-03-01T09:00:00Z');
   let protocol: Protocol;
   let hash: string;
-  const PREFIX = '/studies/c/';
+  const PREFIX = FIXTURE_PREFIX;
 
   beforeAll(async () => {
-    work = mkdtempSync(path.join(tmpdir(), 'study-conditions-'));
-    const dir = path.join(work, 'site');
-    mkdirSync(path.join(dir, 'protocols'), { recursive: true });
     const raw = conditionsProtocol();
     protocol = valid(raw);
-    hash = await protocolHash(raw);
-    writeFileSync(path.join(dir, 'protocols', 'conditions-fast.json'), JSON.stringify(raw));
-    writeFileSync(path.join(dir, 'site.json'), JSON.stringify({
-      kind: 'mocap-perception-lab-site', version: 1, mode: 'test', receiver: 'protocol',
-      protocols: [{ id: 'conditions-fast', file: 'protocols/conditions-fast.json', hash }], bytes: { total: 0, beforeFirstTrial: {} },
-    }));
-    writeFileSync(path.join(dir, 'index.html'), '<!doctype html><title>study</title>');
-    app = await createStudyServer({ dir, dbFile: path.join(work, 'results.sqlite'), prefix: PREFIX, adminToken: 'admin', now: () => clock, limits: { batchesPerMinute: 10_000 } });
-    await app.listen({ host: '127.0.0.1', port: 0 });
-    origin = `http://127.0.0.1:${(app.server.address() as { port: number }).port}`;
+    receiver = await startReceiverFixture([raw as { id: string }]);
+    origin = receiver.origin;
+    hash = receiver.hashes.get('conditions-fast')!;
   });
-  afterAll(async () => {
-    await app.close();
-    rmSync(work, { recursive: true, force: true });
-  });
+  afterAll(() => receiver.close());
 
   const timing = { refreshHz: 60, frames: 10, droppedFrames: 0, longestFrameMs: 17, presentationMs: 160 };
   const display = { viewportWidth: 1280, viewportHeight: 720, canvasWidthPx: 1232, canvasHeightPx: 446, fullscreen: true, figureHeightPx: null, pxPerCm: null };
@@ -134,7 +117,7 @@ describe('balanced assignment by the self-hosted receiver', () => {
       while (session.phase !== 'completion') {
         const trial = session.currentTrial();
         if (trial === null) await session.continue();
-        else await session.answer(trial, { response: { kind: '2afc', choice: 'left' }, rtMs: 400, timing, presentedAt: new Date(clock).toISOString(), cr: null, databaseSha256: null, display, attention });
+        else await session.answer(trial, { response: { kind: '2afc', choice: 'left' }, rtMs: 400, timing, presentedAt: new Date().toISOString(), cr: null, databaseSha256: null, display, attention });
       }
     }
     expect(await sender.drain(10_000)).toBe(true);
@@ -147,9 +130,7 @@ describe('balanced assignment by the self-hosted receiver', () => {
     return { condition: condition!, method: assignment! };
   }
 
-  async function sessions(): Promise<{ participant: string; condition: string | null; finished: boolean }[]> {
-    return (await fetch(`${origin}${PREFIX}api/sessions`, { headers: { authorization: 'Bearer admin' } })).json();
-  }
+  const sessions = () => receiver.sessions();
 
   const tally = (rows: { condition: string | null }[]) => {
     const counts: Record<string, number> = { low: 0, mid: 0, high: 0 };
@@ -164,7 +145,7 @@ describe('balanced assignment by the self-hosted receiver', () => {
       expect((await Promise.all([participant(`early-${round}-a`, true), participant(`early-${round}-b`, true)])).map((r) => r.condition).sort()).toEqual(['high', 'mid']);
     }
     // Past the timeout the three silent sessions no longer hold places in "low": 51 more (ten consenting at once) refill it first.
-    clock += (ABANDON_MINUTES + 1) * 60_000;
+    receiver.advance((ABANDON_MINUTES + 1) * 60_000);
     const later: { condition: string; method: string }[] = [];
     for (let wave = 0; wave < 51; wave += 10) {
       later.push(...(await Promise.all(Array.from({ length: Math.min(10, 51 - wave) }, (_, i) => participant(`late-${wave + i}`, true)))));

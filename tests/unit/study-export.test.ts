@@ -16,7 +16,7 @@ const row: TrialRecord = {
   presentationMs: 500, presentedAt: '2026-01-01T00:00:00Z', respondedAt: '2026-01-01T00:00:01Z', recruitment: '{"PROLIFIC_PID":"x"}',
   sessionId: '0b0e5f2c-1d2e-4f50-9a6b-7c8d9e0f1a2b', databaseSha256: null, viewportWidth: 1280, viewportHeight: 720,
   canvasWidthPx: 2464, canvasHeightPx: 892, fullscreen: false, fullscreenExits: 0, blurs: 1, hiddenCount: 0, awayMs: 240, pausedMs: 0,
-  assignedCondition: 'high', assignment: 'hash', figureHeightPx: 400.5, pxPerCm: 40.05,
+  assignedCondition: 'high', assignment: 'hash', figureHeightPx: 400.5, pxPerCm: 40.05, part: 'thesis', partIndex: 0,
 };
 
 describe('export', () => {

@@ -88,7 +88,8 @@ function trialOf(s: SessionHeader, sequence: number, over: Partial<TrialRecord> 
     respondedAt: `2026-03-01T09:0${sequence % 10}:01.500Z`, recruitment: JSON.stringify(s.recruitment),
     sessionId: s.sessionId, databaseSha256: 'c3'.repeat(32), viewportWidth: 1280, viewportHeight: 720, canvasWidthPx: 1232,
     canvasHeightPx: 446, fullscreen: true, fullscreenExits: 1, blurs: 2, hiddenCount: 1, awayMs: 1530, pausedMs: 0,
-    assignedCondition: 'low', assignment: 'balanced', figureHeightPx: 377.95, pxPerCm: 37.795, ...over,
+    assignedCondition: 'low', assignment: 'balanced', figureHeightPx: 377.95, pxPerCm: 37.795,
+    part: 'limbs', partIndex: 1, ...over,
   };
 }
 

@@ -21,6 +21,7 @@ function load(file: string): Protocol {
 const expected: Record<string, string> = {
   '2afc-staircase-et.json': '2afc',
   '2afc-staircase-et-limb-scaling.json': '2afc',
+  '2afc-staircase-et-vs-limb-scaling.json': '2afc',
   'dscqs-spiht.json': 'dscqs',
   'rating-wavelet.json': 'rating',
   'crowd-distance.json': 'crowd',

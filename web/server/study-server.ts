@@ -13,6 +13,7 @@ import path from 'node:path';
 import fastifyRateLimit from '@fastify/rate-limit';
 import fastifyStatic from '@fastify/static';
 import Fastify, { type FastifyInstance, type FastifyReply, type FastifyRequest, type FastifyServerOptions } from 'fastify';
+import { assignmentGroups } from '../src/study/conditions.ts';
 import { validateProtocol } from '../src/study/protocol.ts';
 import { assignRequestSchema, eventRecordIdProblem, uploadBatchSchema, type AssignAnswer, type AssignRequest, type UploadBatch } from '../src/study/upload-wire.ts';
 import { ResultsDb, SessionMismatch, type BalancedGroups, type ExportFormat } from './results-db.ts';
@@ -266,7 +267,7 @@ function readServedProtocols(dir: string): { protocols: ServedProtocols; conditi
   return { protocols, conditions };
 }
 
-/** A protocol file's balanced groups, or null when it has none (or is not readable as a protocol: the page will say so). */
+/** A protocol file's balanced groups (its conditions, or its parts' orders), or null when it has none (or is not readable as a protocol: the page will say so). */
 function balancedGroupsOf(protocolFile: string): BalancedGroups | null {
   let raw: unknown;
   try {
@@ -275,9 +276,9 @@ function balancedGroupsOf(protocolFile: string): BalancedGroups | null {
     return null;
   }
   const result = validateProtocol(raw);
-  const conditions = result.ok ? result.protocol.conditions : undefined;
-  if (conditions === undefined || conditions.assignment !== 'balanced') return null;
-  return { groups: conditions.groups.map((g) => g.id), abandonAfterMs: conditions.abandonAfterMinutes * 60_000 };
+  const groups = result.ok ? assignmentGroups(result.protocol) : null;
+  if (groups === null || groups.assignment !== 'balanced') return null;
+  return { groups: groups.groups, abandonAfterMs: groups.abandonAfterMinutes * 60_000 };
 }
 
 /** A database inside the served folder would be downloadable by anyone. */

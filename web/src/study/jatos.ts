@@ -8,7 +8,7 @@
  * start; its data (component input, URL query parameters, component list) is there once
  * `jatos.onLoad` fires, after jatos.js fetched `initData`.
  */
-import { balancedChoice, type Assignment } from './conditions.ts';
+import { assignmentGroups, balancedChoice, type Assignment } from './conditions.ts';
 import type { Protocol } from './protocol.ts';
 import type { ResultsTransport } from './results-transport.ts';
 import type { StudyHost } from './study-app.ts';
@@ -217,9 +217,9 @@ function sendPatch(api: JatosApi, versioning: boolean, send: (b: JatosBatchSessi
  * missing levels of the field are created by the same single patch.
  */
 async function assignInBatch(api: JatosApi, session: SessionRecord, protocol: Protocol, now: () => number): Promise<Assignment> {
-  const conditions = protocol.conditions!;
-  const groups = conditions.groups.map((g) => g.id);
-  const abandonAfterMs = conditions.abandonAfterMinutes * 60_000;
+  // The conditions' groups, or the parts' orders.
+  const { groups, abandonAfterMinutes } = assignmentGroups(protocol)!;
+  const abandonAfterMs = abandonAfterMinutes * 60_000;
   let reason = '';
   for (let attempt = 1; attempt <= ASSIGN_ATTEMPTS; attempt++) {
     if (attempt > 1) await backoff(attempt);

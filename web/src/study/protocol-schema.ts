@@ -5,7 +5,7 @@
  * the file is current (regenerate with `npm run simulate -- schema`).
  */
 import { EXCLUSION_SCHEMA } from '../analysis/exclusion-rules.ts';
-import { CONDITIONS_SCHEMA } from './conditions.ts';
+import { CONDITIONS_SCHEMA, PARTS_SCHEMA } from './conditions.ts';
 import { ENVIRONMENT_SCHEMA } from './environment.ts';
 import { QUEST_PLUS_PARAMS_SCHEMA } from './quest-plus.ts';
 import type { SchemaType } from './schema-type.ts';
@@ -249,6 +249,7 @@ export function protocolSchema(): Record<string, unknown> {
       environment: ENVIRONMENT_SCHEMA,
       strings: STRINGS_SCHEMA,
       conditions: CONDITIONS_SCHEMA,
+      parts: PARTS_SCHEMA,
       recruitment: {
         type: 'object',
         additionalProperties: false,

@@ -5,7 +5,7 @@
 import Ajv, { type ErrorObject } from 'ajv';
 import { sha256Hex } from '../site/sha256.ts';
 import { protocolSchema, type ProcedureParams, type ProcedureType } from './protocol-schema.ts';
-import { withOverrides, type Conditions } from './conditions.ts';
+import { MAX_ALL_ORDERS_PARTS, withOverrides, type Conditions, type Parts } from './conditions.ts';
 import type { EnvironmentRequirements } from './environment.ts';
 import type { StaircaseParams } from './staircase.ts';
 import { placeholderMismatches, type StringKey } from './strings.ts';
@@ -83,6 +83,8 @@ export interface Protocol {
   strings?: Partial<Record<StringKey, string>>;
   /** Between-subject conditions (conditions.ts). */
   conditions?: Conditions;
+  /** Within-subject parts in a counterbalanced order (conditions.ts). */
+  parts?: Parts;
 }
 
 export type ValidationResult = { ok: true; protocol: Protocol } | { ok: false; errors: string[] };
@@ -153,6 +155,19 @@ function crossReferenceErrors(protocol: Protocol): string[] {
     const result = validateProtocol(withOverrides(protocol, group.id));
     if (!result.ok) errors.push(...result.errors.map((e) => `conditions.groups.${i} (${group.id}) → ${e}`));
   });
+  const parts = protocol.parts?.items ?? [];
+  if (protocol.conditions !== undefined && protocol.parts !== undefined) errors.push('parts: a protocol has conditions or parts, not both');
+  else {
+    unique(parts.map((p) => p.id), 'parts.items');
+    if (protocol.parts?.order === 'all-orders' && parts.length > MAX_ALL_ORDERS_PARTS) {
+      errors.push(`parts.order: all-orders takes at most ${MAX_ALL_ORDERS_PARTS} parts (${parts.length} have ${factorial(parts.length)} orders); use latin-square`);
+    }
+    const order = parts.map((p) => p.id).join('>');
+    parts.forEach((part, i) => {
+      const result = validateProtocol(withOverrides(protocol, order, i));
+      if (!result.ok) errors.push(...result.errors.map((e) => `parts.items.${i} (${part.id}) → ${e}`));
+    });
+  }
   const height = protocol.presentation.figureHeight;
   if (height?.unit === 'deg' && height.viewingDistanceCm === undefined) errors.push('presentation.figureHeight.viewingDistanceCm: needed for a height in degrees');
   const hz = protocol.environment?.refreshHz;
@@ -181,9 +196,16 @@ export async function protocolHash(raw: unknown): Promise<string> {
   return sha256Hex(new TextEncoder().encode(canonicalJson(raw)));
 }
 
-/** The protocol as condition group `condition` runs it, defaults filled; validateProtocol checked every group already. */
-export function protocolForCondition(protocol: Protocol, condition: string): Protocol {
-  const result = validateProtocol(withOverrides(protocol, condition));
+function factorial(n: number): number {
+  return n <= 1 ? 1 : n * factorial(n - 1);
+}
+
+/**
+ * The protocol as condition group `condition` runs it (for parts: part `partIndex` of the
+ * order `condition`), defaults filled; validateProtocol checked every group and part already.
+ */
+export function protocolForCondition(protocol: Protocol, condition: string, partIndex = 0): Protocol {
+  const result = validateProtocol(withOverrides(protocol, condition, partIndex));
   if (!result.ok) throw new Error(`${protocol.id}, condition ${condition}: ${result.errors.join('; ')}`);
   return result.protocol;
 }

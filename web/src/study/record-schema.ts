@@ -23,7 +23,7 @@ const TRIAL_FIELDS = [
   ['viewportWidth', 'integer?'], ['viewportHeight', 'integer?'], ['canvasWidthPx', 'integer?'], ['canvasHeightPx', 'integer?'],
   ['fullscreen', 'boolean?'], ['fullscreenExits', 'integer?'], ['blurs', 'integer?'], ['hiddenCount', 'integer?'],
   ['awayMs', 'integer?'], ['pausedMs', 'integer?'], ['assignedCondition', 'string?'], ['assignment', 'string?'],
-  ['figureHeightPx', 'number?'], ['pxPerCm', 'number?'],
+  ['figureHeightPx', 'number?'], ['pxPerCm', 'number?'], ['part', 'string?'], ['partIndex', 'integer?'],
 ] as const satisfies readonly (readonly [keyof TrialRecord, FieldType])[];
 
 /** Compile-time check that the table names every field of TrialRecord exactly once. */

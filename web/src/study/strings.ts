@@ -11,6 +11,8 @@ export const DEFAULT_STRINGS = {
   continue: 'Continue',
   breakTitle: 'Break',
   breakMessage: 'Take a short break.',
+  partDoneTitle: 'Part {n} of {total} done',
+  partDoneMessage: 'Take a short break if you like. The next part works the same way.',
   practiceProgress: 'Practice {n} of {total}',
   trialProgress: 'Trial {n} of {total}',
   trialProgressOpen: 'Trial {n}',

@@ -259,6 +259,11 @@ class StudyApp {
       this.page(p.instructions[i], [button(this.document, last ? t.start : t.next, last ? 'start' : 'next', () => this.act(() => this.session.continue()))]);
     } else if (phase === 'break') {
       this.page({ title: t.breakTitle, paragraphs: [p.breaks?.message ?? t.breakMessage] }, [button(this.document, t.continue, 'next', () => this.act(() => this.session.continue()))]);
+    } else if (phase === 'next-part') {
+      const { parts } = this.session.base;
+      const n = (this.session.record.partIndex ?? 0) + 1;
+      const title = fill(t.partDoneTitle, { n, total: parts?.items.length ?? n });
+      this.page({ title, paragraphs: [parts?.message ?? t.partDoneMessage] }, [button(this.document, t.continue, 'next', () => this.act(() => this.session.continue()))]);
     } else if (phase === 'debrief' && p.debrief !== undefined) {
       this.page(p.debrief, [button(this.document, t.next, 'next', () => this.act(() => this.session.continue()))]);
     } else if (phase === 'completion') {

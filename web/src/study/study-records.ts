@@ -3,7 +3,8 @@ import type { AssignmentMethod } from './conditions.ts';
 import type { EnvironmentReport } from './environment.ts';
 import type { PlanState, TrialBlock } from './trial-plan.ts';
 
-export type Phase = 'consent' | 'instructions' | 'training' | 'trials' | 'break' | 'debrief' | 'completion';
+/** `next-part`: a part of a protocol with parts has ended and another follows (conditions.ts). */
+export type Phase = 'consent' | 'instructions' | 'training' | 'trials' | 'break' | 'next-part' | 'debrief' | 'completion';
 
 export interface SessionRecord {
   /** `<protocol id>/<participant id>`: the same link resumes the same session. */
@@ -32,6 +33,8 @@ export interface SessionRecord {
   assignment?: AssignmentMethod;
   /** CSS px per cm, from the credit-card calibration (calibration-screen.ts), once per session. */
   pxPerCm?: number;
+  /** In a protocol with parts: the position (0-based) in the order `condition` of the part being run. */
+  partIndex?: number;
 }
 
 /** Where the participant's attention was during one trial (attention.ts), from its presentation to the answer. */
@@ -138,4 +141,7 @@ export interface TrialRecord {
   /** The session's condition group and how it was assigned (`balanced`, `hash`, `random`); null without conditions. */
   assignedCondition: string | null;
   assignment: string | null;
+  /** The part of a protocol with parts the trial belongs to, and its position in the session's order (0-based). */
+  part: string | null;
+  partIndex: number | null;
 }

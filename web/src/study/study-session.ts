@@ -5,7 +5,7 @@
  * is shown, so a reload resumes exactly where the participant was and nothing is recorded
  * twice (trial ids are stable, see trial-plan.ts).
  */
-import { hashAssignment, randomAssignment, type Assignment } from './conditions.ts';
+import { assignmentGroups, hashAssignment, randomAssignment, type Assignment } from './conditions.ts';
 import { protocolForCondition, type Protocol } from './protocol.ts';
 import type { EnvironmentReport, PreflightVerdict } from './environment.ts';
 import type { FrameTiming, Phase, SessionRecord, TrialAttention, TrialDisplay, TrialRecord } from './study-records.ts';
@@ -60,7 +60,8 @@ export function sessionKeyOf(protocolId: string, participant: string): string {
 export class StudySession {
   private constructor(
     private readonly store: StudyStore,
-    /** The protocol as this session runs it: its condition's once assigned. */
+    /** The protocol as written; `ctx.protocol` is it as this session runs it (its condition's, its part's). */
+    private readonly baseProtocol: Protocol,
     private ctx: PlanContext,
     private state: SessionRecord,
     private readonly now: () => number,
@@ -74,10 +75,7 @@ export class StudySession {
     const ctx = { protocol: start.protocol, participant: start.participant };
     const now = start.now ?? Date.now;
     const saved = await store.session(key);
-    if (saved !== undefined) {
-      const protocol = saved.condition === undefined ? start.protocol : protocolForCondition(start.protocol, saved.condition);
-      return new StudySession(store, { ...ctx, protocol }, saved, now, start.uploads, start.assign);
-    }
+    if (saved !== undefined) return new StudySession(store, start.protocol, contextOf(start.protocol, saved), saved, now, start.uploads, start.assign);
     const createdAt = new Date(now()).toISOString();
     const fresh: SessionRecord = {
       sessionKey: key,
@@ -95,7 +93,7 @@ export class StudySession {
       answered: 0,
       testStartedMs: null,
     };
-    const session = new StudySession(store, ctx, fresh, now, start.uploads, start.assign);
+    const session = new StudySession(store, start.protocol, ctx, fresh, now, start.uploads, start.assign);
     await store.saveSession(fresh, session.queued(event('started', fresh, createdAt)));
     return session;
   }
@@ -104,8 +102,14 @@ export class StudySession {
     return this.state;
   }
 
+  /** The protocol as this session runs it now (its condition's, its current part's). */
   get protocol(): Protocol {
     return this.ctx.protocol;
+  }
+
+  /** The protocol as written, with its conditions or parts. */
+  get base(): Protocol {
+    return this.baseProtocol;
   }
 
   get phase(): Phase {
@@ -158,16 +162,21 @@ export class StudySession {
     await this.store.saveSession(this.state, this.queued(event('preflight-refused', this.state, at, { reasons, environment: report })));
   }
 
-  /** Consent given: a protocol with conditions puts the session in its group now, so only consenting sessions take a slot. */
+  /**
+   * Consent given: a protocol with conditions (or parts) puts the session in its group (or
+   * order) now, so only consenting sessions take a place.
+   */
   async acceptConsent(): Promise<void> {
     if (this.state.phase !== 'consent') return;
-    const { conditions } = this.ctx.protocol;
-    if (conditions === undefined || this.state.condition !== undefined) return this.transition({ phase: 'instructions', instructionPage: 0 });
-    const rule = conditions.assignment === 'random' ? randomAssignment(this.ctx.protocol) : hashAssignment(this.ctx.protocol, this.state.participant);
-    const { condition, method } = this.assign === undefined || conditions.assignment === 'random' ? rule : await this.assign(this.state);
-    const protocol = protocolForCondition(this.ctx.protocol, condition);
-    await this.transition({ phase: 'instructions', instructionPage: 0, condition, assignment: method, plan: initialPlanState(protocol) });
-    this.ctx = { ...this.ctx, protocol };
+    const groups = assignmentGroups(this.baseProtocol);
+    if (groups === null || this.state.condition !== undefined) return this.transition({ phase: 'instructions', instructionPage: 0 });
+    const random = groups.assignment === 'random';
+    const { condition, method } = random ? randomAssignment(this.baseProtocol) : this.assign === undefined ? hashAssignment(this.baseProtocol, this.state.participant) : await this.assign(this.state);
+    const partIndex = this.baseProtocol.parts === undefined ? undefined : 0;
+    const next = { ...this.state, condition, assignment: method, partIndex };
+    const ctx = contextOf(this.baseProtocol, next);
+    await this.transition({ phase: 'instructions', instructionPage: 0, condition, assignment: method, partIndex, plan: initialPlanState(ctx.protocol) });
+    this.ctx = ctx;
   }
 
   /** "Next"/"Start" on instruction, break and debrief pages. */
@@ -178,6 +187,18 @@ export class StudySession {
       else await this.transition({ phase: this.afterInstructions() });
     } else if (phase === 'break') {
       await this.transition({ phase: 'trials' });
+    } else if (phase === 'next-part') {
+      const partIndex = (this.state.partIndex ?? 0) + 1;
+      const ctx = contextOf(this.baseProtocol, { ...this.state, partIndex });
+      const plan = initialPlanState(ctx.protocol);
+      const previous = this.ctx;
+      this.ctx = ctx;
+      try {
+        await this.transition({ partIndex, plan, phase: this.afterTraining(plan) });
+      } catch (error) {
+        this.ctx = previous;
+        throw error;
+      }
     } else if (phase === 'debrief') {
       await this.transition({ phase: 'completion' });
     }
@@ -229,12 +250,18 @@ export class StudySession {
   }
 
   private afterTraining(plan: PlanState): Phase {
-    return nextTestTrial(this.ctx, plan) !== null ? 'trials' : this.endPhase();
+    return nextTestTrial(this.ctx, plan) !== null ? 'trials' : this.partEnd();
+  }
+
+  /** The end of the trials: of this part when another part follows, else of the session. */
+  private partEnd(): Phase {
+    const order = this.state.condition?.split('>');
+    return this.baseProtocol.parts !== undefined && order !== undefined && (this.state.partIndex ?? 0) + 1 < order.length ? 'next-part' : this.endPhase();
   }
 
   private phaseAfterTrial(trial: TrialSpec, plan: PlanState): Phase {
     if (trial.block === 'training') return nextTrainingTrial(this.ctx, plan) !== null ? 'training' : this.afterTraining(plan);
-    if (nextTestTrial(this.ctx, plan) === null) return this.endPhase();
+    if (nextTestTrial(this.ctx, plan) === null) return this.partEnd();
     const every = this.ctx.protocol.breaks?.everyTrials;
     return every !== undefined && plan.testDone % every === 0 ? 'break' : 'trials';
   }
@@ -304,8 +331,19 @@ export class StudySession {
       ...details.attention,
       assignedCondition: this.state.condition ?? null,
       assignment: this.state.assignment ?? null,
+      part: this.ctx.part ?? null,
+      partIndex: this.ctx.part === undefined ? null : (this.state.partIndex ?? 0),
     };
   }
+}
+
+/** The protocol and plan context a session runs: its condition's overrides, or its current part's. */
+function contextOf(base: Protocol, session: SessionRecord): PlanContext {
+  const ctx = { protocol: base, participant: session.participant };
+  if (session.condition === undefined) return ctx;
+  const partIndex = session.partIndex ?? 0;
+  const protocol = protocolForCondition(base, session.condition, partIndex);
+  return base.parts === undefined ? { ...ctx, protocol } : { ...ctx, protocol, part: session.condition.split('>')[partIndex] };
 }
 
 /** A session event's outbox entry; `started` and the pre-flight's sort before every trial, `finished` after. */

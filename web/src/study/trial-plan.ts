@@ -13,7 +13,7 @@ import { kindOf, trialKind, type TrialKindName } from './trial-kinds/index.ts';
 export type TrialBlock = 'training' | 'test' | 'catch';
 
 export interface TrialSpec {
-  /** Stable within a session: `training-0`, `test-17`; the idempotency key of its record. */
+  /** Stable within a session: `training-0`, `test-17` (`limbs/test-17` in part `limbs`); the idempotency key of its record. */
   id: string;
   /** Position among the trials of its block (0-based). */
   index: number;
@@ -49,6 +49,8 @@ export interface PlanState {
 export interface PlanContext {
   protocol: Protocol;
   participant: string;
+  /** The part being run, in a protocol with parts: it prefixes the trial ids, which stay unique per session. */
+  part?: string;
 }
 
 export function isAdaptive(protocol: Protocol): boolean {
@@ -81,7 +83,8 @@ function makeTrial(
 ): TrialSpec {
   const { protocol } = ctx;
   const kind = kindOf(protocol);
-  const id = `${fields.block === 'training' ? 'training' : 'test'}-${fields.index}`;
+  const base = `${fields.block === 'training' ? 'training' : 'test'}-${fields.index}`;
+  const id = ctx.part === undefined ? base : `${ctx.part}/${base}`;
   const c = fields.ratingCase;
   return {
     id,
