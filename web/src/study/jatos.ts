@@ -34,7 +34,10 @@ export interface JatosComponentInfo {
  * the data first.
  */
 export interface JatosBatchSession {
-  /** The value at a JSON Pointer, undefined when there is none. */
+  /**
+   * The value at a JSON Pointer, undefined when its last field is missing; jatos.js (its
+   * fast-json-patch `getValueByPointer`) throws when a field on the way is missing.
+   */
   find(pointer: string): unknown;
   add(pointer: string, value: unknown): JatosPromise;
   replace(pointer: string, value: unknown): JatosPromise;
@@ -193,6 +196,13 @@ const token = (key: string) => key.replace(/~/g, '~0').replace(/\//g, '~1');
 const protocolPointer = (s: Pick<SessionHeader, 'protocolId' | 'protocolHash'>) => `/${CONDITIONS_FIELD}/${token(`${s.protocolId}@${s.protocolHash}`)}`;
 const sessionPointer = (s: Pick<SessionHeader, 'protocolId' | 'protocolHash' | 'sessionId'>) => `${protocolPointer(s)}/${token(s.sessionId)}`;
 
+/** This protocol's places and this session's, read through the one field that always may be missing (see `find`). */
+function placesIn(api: JatosApi, s: Pick<SessionHeader, 'protocolId' | 'protocolHash' | 'sessionId'>) {
+  const all = api.batchSession.find(`/${CONDITIONS_FIELD}`) as Record<string, Record<string, BatchAssignment>> | undefined;
+  const places = all?.[`${s.protocolId}@${s.protocolHash}`];
+  return { all, places, own: places?.[s.sessionId] };
+}
+
 /** A balanced session keeps its place while it is finished or was heard from within the timeout. */
 function holdsPlace(entry: BatchAssignment, nowMs: number, abandonAfterMs: number): boolean {
   return entry.finished || nowMs - entry.lastSeenAt < abandonAfterMs;
@@ -223,8 +233,7 @@ async function assignInBatch(api: JatosApi, session: SessionRecord, protocol: Pr
   let reason = '';
   for (let attempt = 1; attempt <= ASSIGN_ATTEMPTS; attempt++) {
     if (attempt > 1) await backoff(attempt);
-    const places = api.batchSession.find(protocolPointer(session)) as Record<string, BatchAssignment> | undefined;
-    const own = places?.[session.sessionId];
+    const { all, places, own } = placesIn(api, session);
     if (own !== undefined) return { condition: own.condition, method: 'balanced' };
     const at = now();
     const live = new Map<string, number>();
@@ -232,7 +241,7 @@ async function assignInBatch(api: JatosApi, session: SessionRecord, protocol: Pr
     const entry: BatchAssignment = { condition: balancedChoice(groups, live), assignedAt: at, lastSeenAt: at, finished: false };
     const [pointer, value] =
       places !== undefined ? [sessionPointer(session), entry]
-      : api.batchSession.find(`/${CONDITIONS_FIELD}`) !== undefined ? [protocolPointer(session), { [session.sessionId]: entry }]
+      : all !== undefined ? [protocolPointer(session), { [session.sessionId]: entry }]
       : [`/${CONDITIONS_FIELD}`, { [`${session.protocolId}@${session.protocolHash}`]: { [session.sessionId]: entry } }];
     try {
       await sendPatch(api, true, (b) => b.add(pointer, value));
@@ -253,7 +262,7 @@ async function assignInBatch(api: JatosApi, session: SessionRecord, protocol: Pr
  */
 async function touchInBatch(api: JatosApi, batch: UploadBatch, now: () => number): Promise<void> {
   const pointer = sessionPointer(batch.session);
-  const entry = api.batchSession.find(pointer) as BatchAssignment | undefined;
+  const entry = placesIn(api, batch.session).own;
   if (entry === undefined) return;
   const finished = entry.finished || batch.records.some((r) => r.kind === 'event' && r.event === 'finished');
   const at = now();
