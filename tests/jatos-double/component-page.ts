@@ -1,11 +1,14 @@
 /**
  * A JATOS component page without a browser, for unit tests: what the browser gets when it
  * follows a study link (redirects, the ID cookie), with the double's jatos.js run in a small
- * window-like `vm` context that talks HTTP and WebSocket to the double.
+ * window-like `vm` context that talks HTTP and WebSocket to the double. Node 20 has no
+ * WebSocket client: the page gets the `ws` package's, which has the browser's surface
+ * jatos.js uses (readyState and its constants, on* handlers with `event.data` a string for
+ * text, send, close).
  */
 import { createContext, runInContext } from 'node:vm';
+import { WebSocket } from 'ws';
 import { doubleJatosJs, type JatosDouble } from './server.ts';
-import { NodeWebSocket } from './websocket.ts';
 
 export async function openComponent(double: JatosDouble, url: string) {
   let response = await fetch(url, { redirect: 'manual' });
@@ -19,7 +22,7 @@ export async function openComponent(double: JatosDouble, url: string) {
     document: { cookie },
     location: { pathname: new URL(pageUrl).pathname, get href() { return pageUrl; }, set href(to: string) { navigations.push(to); } },
     fetch, URL, URLSearchParams, AbortController, Event, setTimeout, clearTimeout, console,
-    WebSocket: NodeWebSocket,
+    WebSocket,
     addEventListener: events.addEventListener.bind(events),
     dispatchEvent: events.dispatchEvent.bind(events),
   });

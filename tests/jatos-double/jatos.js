@@ -14,8 +14,10 @@
  * `{ action: "SESSION", id, patches, version, versioning: jatos.batchSessionVersioning }`,
  * resolved by `SESSION_ACK`, rejected with the `errorMsg` of `SESSION_FAIL` or after
  * `jatos.channelSendingTimeoutTime`; with versioning on only one patch may be pending. Left
- * out: reopening with backoff, heartbeats, group channels. Expects `jsonpatch` (json-patch.js,
- * served ahead of this file).
+ * out: reopening with backoff, heartbeats, group channels. Like jatos.js it uses the global
+ * `jsonpatch` of fast-json-patch's browser bundle (served ahead of this file): `applyPatch`
+ * on the local copy for received patches (taking its `newDocument`), `getValueByPointer` for
+ * get/find/test/defined, so a pointer through a missing field throws as it does in jatos.js.
  */
 /* global window, document, fetch, URL, URLSearchParams, WebSocket, jsonpatch */
 var jatos = {};
@@ -167,7 +169,10 @@ window.jatos = jatos;
   function handleBatchMsg(text) {
     var msg = JSON.parse(text);
     if (msg.heartbeat !== undefined) return false;
-    if (msg.patches !== undefined) batchSessionData = jsonpatch.applyPatch(batchSessionData, msg.patches);
+    if (msg.patches !== undefined) {
+      var patched = jsonpatch.applyPatch(batchSessionData, msg.patches);
+      if (patched && patched.newDocument !== undefined) batchSessionData = patched.newDocument;
+    }
     if (msg.data !== undefined) batchSessionData = msg.data === null ? {} : msg.data;
     if (msg.version !== undefined) batchSessionVersion = msg.version;
     var pending = batchSessionTimeouts[msg.id];
@@ -218,10 +223,15 @@ window.jatos = jatos;
     return patch;
   }
 
+  /* A copy of JSON data; undefined stays undefined (fast-json-patch's deepClone would give null). */
+  function cloneJson(value) {
+    return value === undefined ? undefined : JSON.parse(JSON.stringify(value));
+  }
+
   jatos.batchSession = {
-    get: function (name) { return jsonpatch.clone(jsonpatch.getValueByPointer(batchSessionData, '/' + name)); },
-    getAll: function () { return jsonpatch.clone(batchSessionData); },
-    find: function (path) { return jsonpatch.clone(jsonpatch.getValueByPointer(batchSessionData, path)); },
+    get: function (name) { return cloneJson(jsonpatch.getValueByPointer(batchSessionData, '/' + name)); },
+    getAll: function () { return cloneJson(batchSessionData); },
+    find: function (path) { return cloneJson(jsonpatch.getValueByPointer(batchSessionData, path)); },
     test: function (path, value) { return jsonpatch.getValueByPointer(batchSessionData, path) === value; },
     defined: function (path) { return jsonpatch.getValueByPointer(batchSessionData, path) !== undefined; },
     add: function (path, value, onSuccess, onError) { return sendBatchSessionPatch(patchOf('add', path, value), onSuccess, onError); },

@@ -26,6 +26,12 @@
  *   channel of the batch gets `SESSION` with the patches and the new version, then the sender
  *   `SESSION_ACK`. A study run that ends gets `CLOSED` on its channel. Node handles one
  *   message at a time, so JATOS's compare-and-set retries for unversioned patches never run.
+ *   The WebSocket is the `ws` package's server. JATOS applies the patches with its own (JVM)
+ *   JSON Patch library; the double applies them with fast-json-patch, the library jatos.js
+ *   loads in the page, with each operation validated against the data (a missing parent or
+ *   target, a failed `test`, a bad index: refused, nothing stored). So what is stored and
+ *   refused follows RFC 6902, while the refusal's `errorMsg` text is fast-json-patch's, not
+ *   JATOS's.
  *
  * Left out (this app uses none of it): group channels, result files, abort, study session data
  * beyond storing it, worker types other than General Multiple, preview (PRE) runs, several
@@ -33,14 +39,15 @@
  */
 import { randomUUID } from 'node:crypto';
 import { mkdtemp, mkdir, readFile, rm, writeFile } from 'node:fs/promises';
+import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { runInNewContext } from 'node:vm';
 import Fastify, { type FastifyReply } from 'fastify';
 import fastifyStatic from '@fastify/static';
+import jsonpatch, { type Operation } from 'fast-json-patch';
 import { unzipSync } from 'fflate';
-import { acceptWebSocket, type WebSocketPeer } from './websocket.ts';
+import { WebSocketServer, type WebSocket } from 'ws';
 
 export type StudyState = 'STARTED' | 'DATA_RETRIEVED' | 'FINISHED' | 'FAIL';
 export type ComponentState = 'STARTED' | 'DATA_RETRIEVED' | 'FINISHED' | 'RELOADED' | 'FAIL';
@@ -98,20 +105,21 @@ export interface JatosDouble {
 }
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
+/** fast-json-patch's browser bundle: a plain script that defines the global `jsonpatch`. */
+const FAST_JSON_PATCH_JS = createRequire(import.meta.url).resolve('fast-json-patch/dist/fast-json-patch.min.js');
 
-/** What the double serves as `jatos.js`: its JSON Patch library, then its jatos.js (one script, as JATOS's bundle). */
+/**
+ * What the double serves as `jatos.js`: fast-json-patch's browser bundle, then the double's
+ * jatos.js, as one script (real jatos.js loads the same bundle as a script of its own first).
+ */
 export async function doubleJatosJs(): Promise<string> {
-  const [patch, jatos] = await Promise.all([readFile(path.join(HERE, 'json-patch.js'), 'utf8'), readFile(path.join(HERE, 'jatos.js'), 'utf8')]);
+  const [patch, jatos] = await Promise.all([readFile(FAST_JSON_PATCH_JS, 'utf8'), readFile(path.join(HERE, 'jatos.js'), 'utf8')]);
   return `${patch}\n${jatos}`;
 }
 
-interface JsonPatchLib {
-  applyPatch(document: unknown, patches: unknown[]): unknown;
-}
-
-/** The same JSON Patch code jatos.js gets, run here for the server side. */
-async function jsonPatch(): Promise<JsonPatchLib> {
-  return runInNewContext(`${await readFile(path.join(HERE, 'json-patch.js'), 'utf8')}\njsonpatch`) as JsonPatchLib;
+/** The data after the patches, validated operation by operation; throws with the reason when one cannot apply. */
+function applyBatchPatches(data: unknown, patches: Operation[]): unknown {
+  return jsonpatch.applyPatch(data, patches, true).newDocument;
 }
 /** Study.SERIAL_VERSION in JATOS 3.x: newer `.jas` files are refused. */
 const SERIAL_VERSION = 3;
@@ -148,10 +156,10 @@ export async function startJatosDouble(jzip: string): Promise<JatosDouble> {
   const studyCode = randomUUID().replace(/-/g, '').slice(0, 11);
   const results: StudyResult[] = [];
   let nextComponentResultId = 1;
-  const patchLib = await jsonPatch();
   const batch = { data: '{}', version: 1, versionConflicts: 0 };
   /** Open batch channels by study result uuid; registered once jatos.js said READY. */
-  const channels = new Map<string, { peer: WebSocketPeer; registered: boolean }>();
+  const channels = new Map<string, { peer: WebSocket; registered: boolean }>();
+  const sockets = new WebSocketServer({ noServer: true });
   // jatos.js posts result data as text/plain: Fastify's own text parser gives the body as a string.
   const app = Fastify({ logger: false });
   await app.register(fastifyStatic, { root: path.join(assetsRoot, study.dirName), serve: false });
@@ -290,7 +298,7 @@ export async function startJatosDouble(jzip: string): Promise<JatosDouble> {
   });
 
   /** BatchActionHandler.tryUpdate for one `SESSION` message; the answers in the order JATOS sends them. */
-  const sessionAction = (msg: { id: number; version: number; versioning: boolean; patches: unknown[] }, sender: WebSocketPeer) => {
+  const sessionAction = (msg: { id: number; version: number; versioning: boolean; patches: Operation[] }, sender: WebSocket) => {
     const fail = (errorMsg: string) => sender.send(JSON.stringify({ action: 'SESSION_FAIL', id: msg.id, version: batch.version, errorMsg }));
     if (msg.versioning && msg.version !== batch.version) {
       batch.versionConflicts++;
@@ -298,9 +306,10 @@ export async function startJatosDouble(jzip: string): Promise<JatosDouble> {
     }
     let patched: unknown;
     try {
-      patched = patchLib.applyPatch(JSON.parse(batch.data), msg.patches);
+      patched = applyBatchPatches(JSON.parse(batch.data), msg.patches);
     } catch (error) {
-      return fail(`Failed to apply patch: ${(error as Error).message}`);
+      // fast-json-patch's JsonPatchError adds the operation and the whole document on further lines.
+      return fail(`Failed to apply patch: ${String((error as Error).message).split('\n')[0]}`);
     }
     batch.data = JSON.stringify(patched);
     batch.version++;
@@ -309,34 +318,39 @@ export async function startJatosDouble(jzip: string): Promise<JatosDouble> {
     sender.send(JSON.stringify({ action: 'SESSION_ACK', id: msg.id, version: batch.version }));
   };
 
-  app.server.on('upgrade', (request, socket) => {
+  app.server.on('upgrade', (request, socket, head) => {
     const match = /^\/publix\/([^/]+)\/batch\/open$/.exec(new URL(request.url ?? '', 'http://x').pathname);
     const run = match === null ? undefined : runOf(match[1]);
     if (run === undefined || done(run)) return void socket.end('HTTP/1.1 403 Forbidden\r\n\r\n');
-    const peer = acceptWebSocket(request, socket);
-    if (peer === null) return void socket.end('HTTP/1.1 400 Bad Request\r\n\r\n');
-    // One channel per study run: the next component's page replaces the previous page's.
-    channels.get(run.uuid)?.peer.close();
-    const channel = { peer, registered: false };
-    channels.set(run.uuid, channel);
-    peer.onClose = () => {
-      if (channels.get(run.uuid) === channel) channels.delete(run.uuid);
-    };
-    peer.onText = (text) => {
-      let msg: Record<string, unknown>;
-      try {
-        msg = JSON.parse(text) as Record<string, unknown>;
-      } catch {
-        return peer.send(JSON.stringify({ action: 'ERROR', errorMsg: 'Invalid JSON' }));
-      }
-      if (msg.action === 'READY') {
-        channel.registered = true;
-        return peer.send(JSON.stringify({ action: 'OPENED', data: JSON.parse(batch.data), version: batch.version }));
-      }
-      if ('heartbeat' in msg) return peer.send(JSON.stringify({ heartbeat: 'pong' }));
-      if (msg.action === 'SESSION') return sessionAction(msg as never, peer);
-      peer.send(JSON.stringify({ action: 'ERROR', errorMsg: `Unknown action ${String(msg.action)}` }));
-    };
+    // ws answers a request that is not a valid WebSocket handshake with 400 itself.
+    sockets.handleUpgrade(request, socket, head, (peer) => {
+      // One channel per study run: the next component's page replaces the previous page's.
+      channels.get(run.uuid)?.peer.close();
+      const channel = { peer, registered: false };
+      channels.set(run.uuid, channel);
+      peer.on('close', () => {
+        if (channels.get(run.uuid) === channel) channels.delete(run.uuid);
+      });
+      // A broken frame from the page: ws closes the connection (then 'close' above).
+      peer.on('error', () => peer.terminate());
+      peer.on('message', (data, isBinary) => {
+        // jatos.js sends text frames only.
+        if (isBinary) return;
+        let msg: Record<string, unknown>;
+        try {
+          msg = JSON.parse(data.toString()) as Record<string, unknown>;
+        } catch {
+          return peer.send(JSON.stringify({ action: 'ERROR', errorMsg: 'Invalid JSON' }));
+        }
+        if (msg.action === 'READY') {
+          channel.registered = true;
+          return peer.send(JSON.stringify({ action: 'OPENED', data: JSON.parse(batch.data), version: batch.version }));
+        }
+        if ('heartbeat' in msg) return peer.send(JSON.stringify({ heartbeat: 'pong' }));
+        if (msg.action === 'SESSION') return sessionAction(msg as never, peer);
+        peer.send(JSON.stringify({ action: 'ERROR', errorMsg: `Unknown action ${String(msg.action)}` }));
+      });
+    });
   });
 
   const origin = await app.listen({ host: '127.0.0.1', port: 0 });
@@ -348,6 +362,7 @@ export async function startJatosDouble(jzip: string): Promise<JatosDouble> {
     batchSession: () => ({ data: JSON.parse(batch.data) as unknown, version: batch.version, versionConflicts: batch.versionConflicts }),
     async close() {
       for (const channel of channels.values()) channel.peer.close();
+      sockets.close();
       await app.close();
       await rm(assetsRoot, { recursive: true, force: true });
     },

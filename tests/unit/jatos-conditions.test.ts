@@ -89,8 +89,15 @@ describe('balanced conditions in the JATOS batch session', () => {
     await jb.batchSession.replace('/probe/n', 2);
     await expect.poll(() => ja.batchSession.find('/probe/n')).toBe(2);
     const conflicts = jatos.batchSession().versionConflicts;
-    await expect(Promise.resolve(ja.batchSession.add('/probe/x/y', 1))).rejects.toMatch(/Failed to apply patch: Missing parent/);
+    // Refused when an operation cannot apply (the reason is fast-json-patch's), and nothing is stored.
+    await expect(Promise.resolve(ja.batchSession.add('/probe/x/y', 1))).rejects.toBe('Failed to apply patch: Cannot perform an `add` operation at the desired path');
+    await expect(Promise.resolve(ja.batchSession.replace('/probe/none', 1))).rejects.toBe('Failed to apply patch: Cannot perform the operation at a path that does not exist');
     expect(jatos.batchSession().version).toBe(version + 2);
+    expect(jatos.batchSession().data).toEqual({ probe: { n: 2 } });
+    // Reading through a missing field throws, as fast-json-patch's getValueByPointer does in jatos.js.
+    expect(ja.batchSession.find('/probe/n')).toBe(2);
+    expect(ja.batchSession.find('/probe/none')).toBeUndefined();
+    expect(() => ja.batchSession.find('/none/deeper')).toThrow(/Cannot read properties of undefined/);
     // Two pages writing from the same version: the second is refused, unless it sends unversioned.
     const both = await Promise.allSettled([ja.batchSession.add('/probe/a', 1), jb.batchSession.add('/probe/b', 1)]);
     expect(both.map((r) => r.status).sort()).toEqual(['fulfilled', 'rejected']);
