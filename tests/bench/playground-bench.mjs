@@ -312,7 +312,10 @@ async function main() {
 
 const round = (v) => Math.round(v * 10) / 10;
 
-main().catch((error) => {
-  console.error(error);
-  process.exit(1);
-});
+// Run only as a script: importing lengthenAmc must not start a bench.
+if (process.argv[1] !== undefined && path.resolve(process.argv[1]) === fileURLToPath(import.meta.url)) {
+  main().catch((error) => {
+    console.error(error);
+    process.exit(1);
+  });
+}
