@@ -42,6 +42,14 @@ const OVERRIDES_SCHEMA = {
   },
 } as const;
 
+/** A condition group or a part: its id, a label for the results, and its overrides. */
+const VARIANT_SCHEMA = {
+  type: 'object',
+  additionalProperties: false,
+  required: ['id', 'overrides'],
+  properties: { id, label: { type: 'string', maxLength: 200 }, overrides: OVERRIDES_SCHEMA },
+} as const;
+
 const ASSIGNMENT_PROPERTIES = {
   assignment: { enum: ['balanced', 'random'], default: 'balanced' },
   abandonAfterMinutes: {
@@ -63,12 +71,7 @@ export const CONDITIONS_SCHEMA = {
       type: 'array',
       minItems: 2,
       maxItems: 64,
-      items: {
-        type: 'object',
-        additionalProperties: false,
-        required: ['id', 'overrides'],
-        properties: { id, label: { type: 'string', maxLength: 200 }, overrides: OVERRIDES_SCHEMA },
-      },
+      items: VARIANT_SCHEMA,
     },
   },
 } as const;
@@ -86,12 +89,7 @@ export const PARTS_SCHEMA = {
       type: 'array',
       minItems: 2,
       maxItems: 8,
-      items: {
-        type: 'object',
-        additionalProperties: false,
-        required: ['id', 'overrides'],
-        properties: { id, label: { type: 'string', maxLength: 200 }, overrides: OVERRIDES_SCHEMA },
-      },
+      items: VARIANT_SCHEMA,
     },
   },
 } as const;
