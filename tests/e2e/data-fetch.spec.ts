@@ -61,7 +61,9 @@ test('no data: fetch from the page, then the playground plays a clip and the the
   await expect.poll(() => page.evaluate(() => window.__playground!.clockFrame()), { message: 'the clip plays' }).not.toBe(first);
 
   await page.goto(`${BASE}?study=2afc-staircase-et&participant=p1`);
-  await page.getByTestId('preflight-continue').click({ timeout: 30_000 });
+  // The thesis protocols warn, not refuse, on a software renderer such as this machine's SwiftShader.
+  await expect(page.getByTestId('preflight-warning-software-renderer')).toContainText('without the graphics card', { timeout: 30_000 });
+  await page.getByTestId('preflight-continue').click();
   await expect(page.getByTestId('study-error')).toHaveCount(0);
   await expect(page.getByTestId('consent-accept')).toBeVisible({ timeout: 60_000 });
   expect(errors).toEqual([]);

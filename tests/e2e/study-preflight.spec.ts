@@ -87,6 +87,18 @@ test.describe('pre-flight on the dev server', () => {
     await expect(page.getByTestId('preflight-refused')).toContainText(/refreshes at about 2[4-6] Hz; this study needs 50–250 Hz/);
   });
 
+  test('fullscreen required and refused by the browser: the participant is told and may try again', async ({ page }) => {
+    await stubHardwareRenderer(page);
+    await page.addInitScript(() => {
+      Element.prototype.requestFullscreen = () => Promise.reject(new TypeError('Permissions check failed'));
+    });
+    await page.goto(`/?study=${STUDY}&participant=pf-declined`);
+    await page.getByTestId('preflight-continue').click();
+    expect(await refusal(page)).toBe('fullscreen-declined');
+    await expect(page.getByTestId('preflight-continue')).toBeVisible();
+    await expect(page.getByTestId('consent-accept')).toHaveCount(0);
+  });
+
   test('when everything passes: fullscreen, a pause when the participant leaves it, and the records tell', async ({ page }) => {
     test.setTimeout(120_000);
     const errors = watchForErrors(page);
