@@ -6,6 +6,7 @@
  * whose data are absent (no catch trials, no `fullscreenExits` column, no refresh rate) is
  * skipped with the reason rather than passing or failing silently.
  */
+import type { Protocol } from '../study/protocol.ts';
 import type { SchemaType } from '../study/schema-type.ts';
 import type { TrialRecord } from '../study/study-records.ts';
 import { differenceScores, groupBy, screenObservers } from './dscqs-analysis.ts';
@@ -102,9 +103,8 @@ export interface ExclusionSpec {
   rules: ExclusionRule[];
 }
 
-/** Reads the block from a validated protocol (whose TypeScript type may not list it). */
-export function declaredExclusion(protocol: object): ExclusionSpec | null {
-  return (protocol as { exclusion?: ExclusionSpec }).exclusion ?? null;
+export function declaredExclusion(protocol: Protocol): ExclusionSpec | null {
+  return protocol.exclusion ?? null;
 }
 
 export function ruleLabel(rule: ExclusionRule): string {

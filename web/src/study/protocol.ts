@@ -85,6 +85,8 @@ export interface Protocol {
   conditions?: Conditions;
   /** Within-subject parts in a counterbalanced order (conditions.ts). */
   parts?: Parts;
+  /** Exclusion rules declared before data collection (analysis/exclusion-rules.ts). */
+  exclusion?: import('../analysis/exclusion-rules.ts').ExclusionSpec;
 }
 
 export type ValidationResult = { ok: true; protocol: Protocol } | { ok: false; errors: string[] };
