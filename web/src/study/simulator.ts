@@ -8,7 +8,8 @@
  */
 import { mean, quantile, sampleSd } from '../analysis/statistics.ts';
 import { adaptiveProcedure, type AdaptiveProcedure, type AdaptiveState } from './adaptive-procedure.ts';
-import type { Protocol } from './protocol.ts';
+import { hashAssignment, type Assignment } from './conditions.ts';
+import { protocolForCondition, type Protocol } from './protocol.ts';
 import { levelAt, probabilityCorrect, type PsychometricFunction, type PsychometricShape } from './psychometric.ts';
 import { questPlusLevelAt, type QuestPlusParams, type QuestPlusState } from './quest-plus.ts';
 import { gaussian, rngFor } from './random.ts';
@@ -194,67 +195,92 @@ export interface SimulatedParticipant {
   fullscreenExits?: number | null;
   /** Stops after this many test trials (a drop-out); default: the whole protocol. */
   testTrials?: number;
+  /** A protocol with conditions or parts: the group or order (`a>b`) and who decided it; default the hash stand-in's. */
+  assignment?: Assignment;
+  /** Per part or condition group: the observer there, in place of `observer` (an effect of the part). */
+  observerIn?: Record<string, PsychometricFunction | null>;
 }
 
-/** The records the study app would store for this participant, answering through the real trial plan. */
+/**
+ * The records the study app would store for this participant, answering through the real trial
+ * plan: with conditions, their group's protocol; with parts, every part of their order in turn
+ * (the session's numbering and columns, study-session.ts).
+ */
 export function simulateStudyRecords(protocol: Protocol, protocolHash: string, who: SimulatedParticipant): TrialRecord[] {
-  const ctx = { protocol, participant: who.id };
-  const kind = kindOf(protocol);
-  const random = rngFor(protocol.seed, who.id, 'simulated answers');
+  const assignment = protocol.conditions === undefined && protocol.parts === undefined ? null : (who.assignment ?? hashAssignment(protocol, who.id));
+  const runs = assignment === null
+    ? [{ protocol, part: undefined, partIndex: null }]
+    : protocol.parts === undefined
+      ? [{ protocol: protocolForCondition(protocol, assignment.condition), part: undefined, partIndex: null }]
+      : assignment.condition.split('>').map((part, i) => ({ protocol: protocolForCondition(protocol, assignment.condition, i), part, partIndex: i }));
   const sessionKey = `${protocol.id}/${who.id}`;
   const blank = Object.fromEntries(RESULT_COLUMNS.map((c) => [c, null])) as unknown as TrialRecord;
   const records: TrialRecord[] = [];
-  let plan = initialPlanState(protocol);
+  const random = rngFor(protocol.seed, who.id, 'simulated answers');
   const start = Date.parse('2026-01-05T10:00:00Z');
-  for (;;) {
-    const trial = nextTrainingTrial(ctx, plan) ?? (plan.testDone < (who.testTrials ?? Infinity) ? nextTestTrial(ctx, plan) : null);
-    if (trial === null) break;
-    const answer = simulatedAnswer(protocol, kind, trial, who, random);
-    plan = advancePlan(ctx, plan, trial, answer.correct);
-    const trackState = trial.track !== null ? plan.tracks[trial.track] : undefined;
-    const firstTest = trial.block !== 'training' && trial.index === 0;
-    const at = (ms: number) => new Date(start + records.length * 8000 + ms).toISOString();
-    records.push({
-      ...blank,
-      trialId: `${sessionKey}/${trial.id}`,
-      sessionKey,
-      sequence: records.length,
-      participant: who.id,
-      protocolId: protocol.id,
-      protocolHash,
-      trial: trial.id,
-      block: trial.block,
-      index: trial.index,
-      procedure: trial.procedure,
-      track: trial.track,
-      caseId: trial.caseId,
-      condition: trial.condition,
-      method: trial.method,
-      run: trial.run,
-      clip: trial.clip,
-      clipFile: protocol.stimuli.clips.find((c) => c.id === trial.clip)?.file ?? '',
-      codec: trial.codec,
-      knob: trial.knob,
-      knobValue: trial.knobValue,
-      level: trial.level,
-      params: JSON.stringify(trial.params),
-      cr: trial.knob === 'cr' ? trial.knobValue : null,
-      referenceSide: trial.referenceSide,
-      ...answer,
-      rtMs: 1500,
-      levelAfter: trackState?.level ?? null,
-      reversals: trackState !== undefined && 'reversalLevels' in trackState ? trackState.reversalLevels.length : null,
-      thresholdAfter: trial.track !== null ? (thresholdEstimates(ctx, plan)[trial.track] ?? null) : null,
-      refreshHz: who.refreshHz ?? 60,
-      frames: 300,
-      droppedFrames: 0,
-      presentationMs: 5000,
-      presentedAt: at(0),
-      respondedAt: at(6500),
-      recruitment: '{}',
-      sessionId: `simulated-${who.id}`,
-      fullscreenExits: who.fullscreenExits === null ? null : firstTest ? (who.fullscreenExits ?? 0) : 0,
-    });
+  let testDone = 0;
+  for (const run of runs) {
+    const ctx = { protocol: run.protocol, participant: who.id, part: run.part };
+    const kind = kindOf(run.protocol);
+    const arm = run.part ?? assignment?.condition;
+    const observed = { ...who, observer: arm !== undefined && who.observerIn !== undefined && arm in who.observerIn ? who.observerIn[arm] : who.observer };
+    let plan = initialPlanState(run.protocol);
+    for (;;) {
+      const trial = nextTrainingTrial(ctx, plan) ?? (testDone < (who.testTrials ?? Infinity) ? nextTestTrial(ctx, plan) : null);
+      if (trial === null) break;
+      const answer = simulatedAnswer(run.protocol, kind, trial, observed, random);
+      const before = plan.testDone;
+      plan = advancePlan(ctx, plan, trial, answer.correct);
+      testDone += plan.testDone - before;
+      const trackState = trial.track !== null ? plan.tracks[trial.track] : undefined;
+      const firstTest = trial.block !== 'training' && trial.index === 0 && (run.partIndex ?? 0) === 0;
+      const at = (ms: number) => new Date(start + records.length * 8000 + ms).toISOString();
+      records.push({
+        ...blank,
+        trialId: `${sessionKey}/${trial.id}`,
+        sessionKey,
+        sequence: records.length,
+        participant: who.id,
+        protocolId: protocol.id,
+        protocolHash,
+        trial: trial.id,
+        block: trial.block,
+        index: trial.index,
+        procedure: trial.procedure,
+        track: trial.track,
+        caseId: trial.caseId,
+        condition: trial.condition,
+        method: trial.method,
+        run: trial.run,
+        clip: trial.clip,
+        clipFile: run.protocol.stimuli.clips.find((c) => c.id === trial.clip)?.file ?? '',
+        codec: trial.codec,
+        knob: trial.knob,
+        knobValue: trial.knobValue,
+        level: trial.level,
+        params: JSON.stringify(trial.params),
+        cr: trial.knob === 'cr' ? trial.knobValue : null,
+        referenceSide: trial.referenceSide,
+        ...answer,
+        rtMs: 1500,
+        levelAfter: trackState?.level ?? null,
+        reversals: trackState !== undefined && 'reversalLevels' in trackState ? trackState.reversalLevels.length : null,
+        thresholdAfter: trial.track !== null ? (thresholdEstimates(ctx, plan)[trial.track] ?? null) : null,
+        refreshHz: who.refreshHz ?? 60,
+        frames: 300,
+        droppedFrames: 0,
+        presentationMs: 5000,
+        presentedAt: at(0),
+        respondedAt: at(6500),
+        recruitment: '{}',
+        sessionId: `simulated-${who.id}`,
+        fullscreenExits: who.fullscreenExits === null ? null : firstTest ? (who.fullscreenExits ?? 0) : 0,
+        assignedCondition: assignment?.condition ?? null,
+        assignment: assignment?.method ?? null,
+        part: run.part ?? null,
+        partIndex: run.partIndex,
+      });
+    }
   }
   return records;
 }
