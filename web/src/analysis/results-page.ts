@@ -1,10 +1,12 @@
 /**
  * `/?results`: the analysis page. Loads exported files (CSV or JSON, many participants at
  * once) or the sessions stored in this browser, applies the exclusion rules each protocol
- * declares, and shows per-participant thresholds and fits, group statistics, DMOS and t-test
- * tables computed by the tested modules in this folder, with and without the excluded.
- * A protocol's rules come from its file, loaded with the results or else from this site.
+ * declares, and shows per-participant thresholds and fits (per part or condition group), the
+ * paired part comparison, group statistics, DMOS and t-test tables computed by the tested
+ * modules in this folder, with and without the excluded. A protocol's rules, declared
+ * assignment and parts come from its file, loaded with the results or else from this site.
  */
+import { assignmentGroups } from '../study/conditions.ts';
 import { el } from '../study/dom.ts';
 import { download } from '../site/download.ts';
 import { protocolHash, validateProtocol, type Protocol } from '../study/protocol.ts';
@@ -14,6 +16,7 @@ import type { TrialRecord } from '../study/study-records.ts';
 import { StudyStore } from '../study/study-store.ts';
 import { STUDY_CSS } from '../study/study-styles.ts';
 import { declaredExclusion, excludeByProtocol, type DeclaredExclusion } from './exclusion-rules.ts';
+import type { Design } from './results-analysis.ts';
 import { renderAnalysis } from './results-view.ts';
 
 interface KnownProtocol {
@@ -37,10 +40,17 @@ async function asProtocolFile(name: string, text: string): Promise<KnownProtocol
   return { protocol: result.protocol, hash: await protocolHash(raw), source: name };
 }
 
-/** Each protocol of the records with its rules, from the loaded files or this site's library. */
-async function declaredRules(records: readonly TrialRecord[], files: ReadonlyMap<string, KnownProtocol>): Promise<DeclaredExclusion[]> {
+interface Declared {
+  exclusions: DeclaredExclusion[];
+  /** protocolId → its declared assignment and parts, where its file is known. */
+  designs: Map<string, Design>;
+}
+
+/** Each protocol of the records with its rules and declared assignment, from the loaded files or this site's library. */
+async function declaredRules(records: readonly TrialRecord[], files: ReadonlyMap<string, KnownProtocol>): Promise<Declared> {
   const ids = [...new Set(records.map((r) => r.protocolId))].sort();
-  return Promise.all(ids.map(async (protocolId) => {
+  const designs = new Map<string, Design>();
+  const exclusions = await Promise.all(ids.map(async (protocolId): Promise<DeclaredExclusion> => {
     let known = files.get(protocolId);
     if (known === undefined) {
       try {
@@ -51,6 +61,8 @@ async function declaredRules(records: readonly TrialRecord[], files: ReadonlyMap
         return { protocolId, rules: null, note: `its protocol file is not loaded and not on this site (${why}); load it with the results to apply its exclusion rules.` };
       }
     }
+    const groups = assignmentGroups(known.protocol);
+    if (groups !== null) designs.set(protocolId, { assignment: groups.assignment, parts: known.protocol.parts?.items.map((p) => p.id) ?? [] });
     const rules = declaredExclusion(known.protocol)?.rules ?? null;
     const hashes = new Set(records.filter((r) => r.protocolId === protocolId).map((r) => r.protocolHash));
     // The rules are only "declared in advance" if the file is the one the data were collected with.
@@ -58,6 +70,7 @@ async function declaredRules(records: readonly TrialRecord[], files: ReadonlyMap
     if (rules === null) return { protocolId, rules, note: changed ?? 'the protocol declares no exclusion rules; nobody is excluded.' };
     return { protocolId, rules, note: changed };
   }));
+  return { exclusions, designs };
 }
 
 export function startResultsPage(document: Document): void {
@@ -76,7 +89,8 @@ export function startResultsPage(document: Document): void {
     const byId = new Map(loaded.map((r) => [r.trialId, r]));
     records = [...byId.values()];
     status.textContent = `${records.length} trials from ${new Set(records.map((r) => r.sessionKey)).size} sessions (${source}).`;
-    renderAnalysis(document, output, records, excludeByProtocol(records, await declaredRules(records, protocols)));
+    const declared = await declaredRules(records, protocols);
+    renderAnalysis(document, output, records, excludeByProtocol(records, declared.exclusions), declared.designs);
   };
   const fail = (error: unknown) => {
     status.textContent = error instanceof Error ? error.message : String(error);

@@ -1,14 +1,18 @@
 /**
  * The results page's sections, drawn from the computations in this folder: the protocols'
- * declared exclusions first (who was excluded, by which rule, on which measured value), then
- * every analysis twice, side by side — with all participants and after exclusion.
+ * declared exclusions first (who was excluded, by which rule, on which measured value), the
+ * assignment to condition groups or part orders, then every analysis twice, side by side —
+ * with all participants and after exclusion; thresholds and fits per part or group.
  */
 import { probabilityCorrect } from '../study/psychometric.ts';
 import { el } from '../study/dom.ts';
 import type { TrialRecord } from '../study/study-records.ts';
 import { ruleLabel, type ProtocolExclusion } from './exclusion-rules.ts';
 import type { PsychometricFit } from './psychometric-fit.ts';
-import { compareMethods, dscqsTables, FIT_OPTIONS, groupThresholds, participantFits, participantThresholds, pooledFit, ratingTable } from './results-analysis.ts';
+import {
+  armOf, assignmentSummary, assignmentWarnings, compareMethods, dscqsTables, FIT_OPTIONS, groupThresholds, orderEffects, participantFits, participantThresholds, partDifferences, pooledFits, ratingTable,
+  type ArmFit, type Design, type PairedDifference, type ParticipantThreshold,
+} from './results-analysis.ts';
 import { ALL, KEPT, plot, range, sideBySide, table, type Cell } from './results-tables.ts';
 
 export interface AppliedExclusion {
@@ -24,9 +28,10 @@ interface Context {
   kept: readonly TrialRecord[];
   /** The labels of the rules that excluded a session ('' when kept). */
   excludedBy: (sessionKey: string) => string;
+  designs: ReadonlyMap<string, Design>;
 }
 
-export function renderAnalysis(document: Document, output: HTMLElement, records: readonly TrialRecord[], exclusion: AppliedExclusion): void {
+export function renderAnalysis(document: Document, output: HTMLElement, records: readonly TrialRecord[], exclusion: AppliedExclusion, designs: ReadonlyMap<string, Design> = new Map()): void {
   output.replaceChildren();
   const reasons = new Map(exclusion.protocols.flatMap((p) => p.report.participants.map((v) => [v.sessionKey, v.outcomes.filter((o) => o.verdict === 'exclude').map((o) => o.label).join('; ')] as const)));
   const ctx: Context = {
@@ -35,9 +40,12 @@ export function renderAnalysis(document: Document, output: HTMLElement, records:
     all: records,
     kept: records.filter((r) => !exclusion.excluded.has(r.sessionKey)),
     excludedBy: (key) => reasons.get(key) ?? '',
+    designs,
   };
   if (records.some((r) => r.block === 'test')) exclusionSection(ctx, exclusion);
+  assignmentSection(ctx);
   adaptiveSection(ctx);
+  partsSection(ctx);
   dscqsSection(ctx);
   ratingSection(ctx);
   if (output.childElementCount === 0) output.append(el(document, 'p', { className: 'muted', text: 'No test trials in what was loaded.' }));
@@ -64,43 +72,92 @@ function fitCells(fit: PsychometricFit | null): Cell[] {
   return fit === null ? [null, null, null, null, null] : [fit.fit.threshold, range(fit.thresholdCi), fit.fit.slope, fit.targetLevel, range(fit.targetLevelCi)];
 }
 
+const METHODS = [['balanced', 'balanced (receiver or JATOS)'], ['hash', 'hash stand-in'], ['random', 'random']] as const;
+
+/** Which assignment was active: participants per condition group or part order, by the method that put them there. */
+function assignmentSection({ document, output, all, designs }: Context): void {
+  const rows = assignmentSummary(all);
+  if (rows.length === 0) return;
+  output.append(table(document, 'Assignment to condition groups and part orders', 'table-assignment', ['protocol', 'group / order', 'participants', ...METHODS.map(([, label]) => label)],
+    rows.map((r) => [r.protocolId, r.group, r.participants, ...METHODS.map(([m]) => r.byMethod[m] ?? 0)])));
+  for (const warning of assignmentWarnings(rows, designs)) output.append(el(document, 'p', { className: 'warning', testId: 'assignment-warning', text: warning }));
+}
+
+/** The column naming a row's part or condition group, when any record has one. */
+function armColumn(thresholds: readonly ParticipantThreshold[]): string[] {
+  if (thresholds.every((t) => t.arm === '')) return [];
+  return [thresholds.some((t) => t.partIndex !== null) ? 'part' : 'condition group'];
+}
+
 function adaptiveSection({ document, output, all, kept, excludedBy }: Context): void {
   const thresholds = participantThresholds(all);
   if (thresholds.length === 0) return;
+  const armHeader = armColumn(thresholds);
+  const armCells = (r: { arm: string }) => (armHeader.length > 0 ? [r.arm] : []);
+  const parts = thresholds.some((t) => t.partIndex !== null);
   const tracks = [...new Set(thresholds.flatMap((t) => Object.keys(t.tracks)))].sort();
-  output.append(table(document, 'Thresholds per participant', 'table-thresholds', ['participant', 'protocol', ...tracks, 'mean', 'catch correct', 'excluded by'],
-    thresholds.map((t) => [t.participant, t.protocolId, ...tracks.map((k) => t.tracks[k] ?? null), t.mean, t.catchTotal > 0 ? `${t.catchCorrect}/${t.catchTotal}` : '', excludedBy(t.sessionKey)])));
-  const groups = sideBySide(groupThresholds(thresholds), groupThresholds(participantThresholds(kept)), (g) => g.track, (g) => [g.track], {
+  output.append(table(document, 'Thresholds per participant', 'table-thresholds', ['participant', 'protocol', ...armHeader, ...(parts ? ['position'] : []), ...tracks, 'mean', 'catch correct', 'excluded by'],
+    thresholds.map((t) => [t.participant, t.protocolId, ...armCells(t), ...(parts ? [t.partIndex === null ? null : t.partIndex + 1] : []), ...tracks.map((k) => t.tracks[k] ?? null), t.mean, t.catchTotal > 0 ? `${t.catchCorrect}/${t.catchTotal}` : '', excludedBy(t.sessionKey)])));
+  const groups = sideBySide(groupThresholds(thresholds), groupThresholds(participantThresholds(kept)), (g) => `${g.arm}|${g.track}`, (g) => [...armCells(g), g.track], {
     header: ['n', 'mean', 'SD', '95 % CI ±'],
     cells: (g) => [g.summary.n, g.summary.mean, g.summary.sd, g.summary.ci95],
   });
-  output.append(table(document, 'Group thresholds', 'table-group-thresholds', groups.header(['track']), groups.rows));
+  output.append(table(document, 'Group thresholds', 'table-group-thresholds', groups.header([...armHeader, 'track']), groups.rows));
 
   const p = `${(100 * FIT_OPTIONS.targetProbability).toFixed(1)} %`;
   const fitHeader = ['threshold α', 'α 95 % CI', 'slope β', `level at ${p}`, '95 % CI'];
-  output.append(table(document, `Psychometric fit per participant (tracks pooled; Weibull, γ ${FIT_OPTIONS.guess}, λ ${FIT_OPTIONS.lapse})`, 'table-participant-fits', ['participant', 'trials', ...fitHeader, 'excluded by'],
-    participantFits(all).map((f) => [f.participant, f.trials, ...fitCells(f.fit), excludedBy(f.sessionKey)])));
-  const pooled = { [ALL]: pooledFit(all), [KEPT]: pooledFit(kept) };
-  const count = (records: readonly TrialRecord[]) => [new Set(records.filter((r) => r.track !== null).map((r) => r.sessionKey)).size, records.filter((r) => r.block === 'test' && r.track !== null).length];
-  output.append(table(document, `Psychometric fit, pooled over participants (Weibull, γ ${FIT_OPTIONS.guess}, λ ${FIT_OPTIONS.lapse})`, 'table-psychometric', ['analysis', 'participants', 'trials', ...fitHeader],
-    [[ALL, ...count(all), ...fitCells(pooled[ALL])], [KEPT, ...count(kept), ...fitCells(pooled[KEPT])]]));
+  const apart = armHeader.length > 0 ? `, each ${armHeader[0]} apart` : '';
+  output.append(table(document, `Psychometric fit per participant (tracks pooled${apart}; Weibull, γ ${FIT_OPTIONS.guess}, λ ${FIT_OPTIONS.lapse})`, 'table-participant-fits', ['participant', ...armHeader, 'trials', ...fitHeader, 'excluded by'],
+    participantFits(all).map((f) => [f.participant, ...armCells(f), f.trials, ...fitCells(f.fit), excludedBy(f.sessionKey)])));
+  // Parts and groups differ in their stimuli: each is fitted on its own.
+  const pooled: Record<string, ArmFit[]> = { [ALL]: pooledFits(all), [KEPT]: pooledFits(kept) };
+  const arms = [...new Set(pooled[ALL].map((f) => f.arm))];
+  output.append(table(document, `Psychometric fit, pooled over participants${apart} (Weibull, γ ${FIT_OPTIONS.guess}, λ ${FIT_OPTIONS.lapse})`, 'table-psychometric', [...armHeader, 'analysis', 'participants', 'trials', ...fitHeader],
+    arms.flatMap((arm) => [ALL, KEPT].map((analysis) => {
+      const f = pooled[analysis].find((x) => x.arm === arm);
+      return [...armCells({ arm }), analysis, f?.participants ?? 0, f?.trials ?? 0, ...fitCells(f?.fit ?? null)];
+    }))));
 
   const adaptive = all.filter((r) => r.block === 'test' && r.track !== null);
   const levels = [...new Set(adaptive.map((r) => r.level))].sort((a, b) => a - b);
   const curve = levels.length > 1 ? Array.from({ length: 60 }, (_, i) => levels[0] + ((levels.at(-1)! - levels[0]) * i) / 59) : levels;
+  const named = (label: string, arm: string) => (arm === '' ? label : `${label}, ${arm}`);
   const plots = el(document, 'div');
   output.append(plots);
   plot(plots, 'Proportion correct vs level', [
-    { label: 'observed (all)', x: levels, y: levels.map((l) => { const at = adaptive.filter((r) => r.level === l); return at.filter((r) => r.correct).length / at.length; }) },
-    ...Object.entries(pooled).filter(([, f]) => f !== null).map(([label, f]) => ({ label: `fit (${label})`, x: curve, y: curve.map((l) => probabilityCorrect(f!.fit, l)), points: false })),
+    ...arms.map((arm) => {
+      const ofArm = adaptive.filter((r) => armOf(r) === arm);
+      const at = levels.filter((l) => ofArm.some((r) => r.level === l));
+      return { label: named('observed (all)', arm), x: at, y: at.map((l) => { const rows = ofArm.filter((r) => r.level === l); return rows.filter((r) => r.correct).length / rows.length; }) };
+    }),
+    ...Object.entries(pooled).flatMap(([label, fits]) => fits.map((f) => ({ label: named(`fit (${label})`, f.arm), x: curve, y: curve.map((l) => probabilityCorrect(f.fit.fit, l)), points: false }))),
   ], 'level', 'P(correct)');
   const tracksPlot = el(document, 'div');
   output.append(tracksPlot);
-  const series = [...new Set(adaptive.map((r) => `${r.participant}/${r.track}`))].slice(0, 12).map((key) => {
-    const rows = adaptive.filter((r) => `${r.participant}/${r.track}` === key);
+  const trackOf = (r: TrialRecord) => [r.participant, armOf(r), r.track].filter((x) => x !== '').join('/');
+  const series = [...new Set(adaptive.map(trackOf))].slice(0, 12).map((key) => {
+    const rows = adaptive.filter((r) => trackOf(r) === key);
     return { label: key, x: rows.map((_, i) => i + 1), y: rows.map((r) => r.level) };
   });
   plot(tracksPlot, 'Staircase tracks', series, 'trial of the track', 'level');
+}
+
+const TEST_HEADER = ['participants', 'mean difference', 't', 'df', 'p (two-tailed)', 'p (one-tailed, b > a)'];
+const testCells = (d: PairedDifference): Cell[] => [d.participants.length, d.test?.meanDifference ?? null, d.test?.t ?? null, d.test?.df ?? null, d.pTwoTailed, d.test?.pGreater ?? null];
+
+/** The within-subject comparison of a protocol with parts, and the order-effect check, both ways. */
+function partsSection({ document, output, all, kept, excludedBy, designs }: Context): void {
+  const [thresholdsAll, thresholdsKept] = [participantThresholds(all), participantThresholds(kept)];
+  const differences = partDifferences(thresholdsAll, designs);
+  if (differences.length === 0) return;
+  const label = (d: PairedDifference) => `${d.b} − ${d.a}`;
+  const key = (d: PairedDifference) => `${d.protocolId}|${label(d)}`;
+  const tests = sideBySide(differences, partDifferences(thresholdsKept, designs), key, (d) => [d.protocolId, label(d)], { header: TEST_HEADER, cells: testCells });
+  output.append(table(document, 'Parts compared within participants: paired t-test on each participant\'s mean threshold (b − a)', 'table-part-differences', tests.header(['protocol', 'b − a']), tests.rows));
+  output.append(table(document, 'Per participant: mean threshold in each part and the difference', 'table-part-participants', ['participant', 'order', 'b − a', 'a', 'b', 'difference', 'excluded by'],
+    differences.flatMap((d) => d.participants.map((p) => [p.participant, p.order, label(d), p.a, p.b, p.difference, excludedBy(p.sessionKey)]))));
+  const order = sideBySide(orderEffects(thresholdsAll), orderEffects(thresholdsKept), key, (d) => [d.protocolId, label(d)], { header: TEST_HEADER, cells: testCells });
+  output.append(table(document, 'Order effect: per participant the mean threshold in the part run second minus the part run first (paired t-test)', 'table-order-effect', order.header(['protocol', 'b − a']), order.rows));
 }
 
 function dscqsSection({ document, output, all, kept, excludedBy }: Context): void {
