@@ -14,7 +14,16 @@ import { toCsv } from '../../web/src/study/results-export.ts';
 import { simulateStudyRecords, type SimulatedParticipant } from '../../web/src/study/simulator.ts';
 import { watchForErrors } from './study-helpers.ts';
 
-const file = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../study-protocols/2afc-staircase-et-vs-limb-scaling.json');
+const protocolsDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../study-protocols');
+
+async function shipped(file: string) {
+  const raw = JSON.parse(readFileSync(path.join(protocolsDir, file), 'utf8'));
+  const result = validateProtocol(raw);
+  if (!result.ok) throw new Error(result.errors.join('\n'));
+  return { protocol: result.protocol, hash: await protocolHash(raw) };
+}
+const csvFile = (records: Parameters<typeof toCsv>[0]) => ({ name: 'results.csv', mimeType: 'text/csv', buffer: Buffer.from(toCsv(records)) });
+const observer = (threshold: number): PsychometricFunction => ({ shape: 'weibull', threshold, slope: 3, guess: 0.5, lapse: 0.02 });
 
 /** The cells of the first body row containing every one of `texts`, by column header. */
 async function rowOf(table: Locator, ...texts: string[]): Promise<Record<string, string>> {
@@ -27,12 +36,7 @@ async function rowOf(table: Locator, ...texts: string[]): Promise<Record<string,
 
 test('results page: parts compared within participants, per-part tables, the assignment that decided the orders', async ({ page }) => {
   const errors = watchForErrors(page);
-  const raw = JSON.parse(readFileSync(file, 'utf8'));
-  const result = validateProtocol(raw);
-  if (!result.ok) throw new Error(result.errors.join('\n'));
-  const protocol = result.protocol;
-  const hash = await protocolHash(raw);
-  const observer = (threshold: number): PsychometricFunction => ({ shape: 'weibull', threshold, slope: 3, guess: 0.5, lapse: 0.02 });
+  const { protocol, hash } = await shipped('2afc-staircase-et-vs-limb-scaling.json');
   const orders = ['thesis>limbs', 'limbs>thesis'];
   // Ten observers whose threshold is 0.008 higher with limb scaling, orders balanced by the
   // receiver except two that fell back to the hash stand-in, and a random responder.
@@ -43,10 +47,9 @@ test('results page: parts compared within participants, per-part tables, the ass
     }),
     { id: 'random-responder', observer: null, assignment: { condition: orders[0], method: 'balanced' } },
   ];
-  const csv = toCsv(participants.flatMap((p) => simulateStudyRecords(protocol, hash, p)));
 
   await page.goto('/?results');
-  await page.getByTestId('results-files').setInputFiles([{ name: 'parts.csv', mimeType: 'text/csv', buffer: Buffer.from(csv) }]);
+  await page.getByTestId('results-files').setInputFiles([csvFile(participants.flatMap((p) => simulateStudyRecords(protocol, hash, p)))]);
   await expect(page.getByTestId('exclusion-summary')).toContainText('1 of 11 participants excluded');
 
   const assignment = page.getByTestId('table-assignment');
@@ -83,5 +86,24 @@ test('results page: parts compared within participants, per-part tables, the ass
   const order = await rowOf(page.getByTestId('table-order-effect'), protocol.id);
   expect(order['participants (after exclusion)']).toBe('10');
   expect(Number(order['p (two-tailed) (after exclusion)'])).toBeGreaterThan(0.05);
+  expect(errors).toEqual([]);
+});
+
+test('results page: a protocol with conditions is analysed per condition group, its assignment summarised', async ({ page }) => {
+  const errors = watchForErrors(page);
+  const { protocol, hash } = await shipped('test/2afc-conditions-fast.json');
+  const groups = protocol.conditions!.groups.map((g) => g.id);
+  const participants: SimulatedParticipant[] = Array.from({ length: 4 }, (_, i) => ({ id: `c${i}`, observer: observer(0.012), assignment: { condition: groups[i % 2], method: 'balanced' } }));
+  await page.goto('/?results');
+  await page.getByTestId('results-files').setInputFiles([csvFile(participants.flatMap((p) => simulateStudyRecords(protocol, hash, p)))]);
+  const assignment = page.getByTestId('table-assignment');
+  await expect(assignment.locator('tbody tr')).toHaveCount(2);
+  for (const group of groups) expect(await rowOf(assignment, group)).toMatchObject({ participants: '2', 'balanced (receiver or JATOS)': '2', 'hash stand-in': '0' });
+  // Every session balanced: nothing to warn about; no parts, so no paired comparison.
+  await expect(page.getByTestId('assignment-warning')).toHaveCount(0);
+  await expect(page.getByTestId('table-part-differences')).toHaveCount(0);
+  const pooled = page.getByTestId('table-psychometric');
+  await expect(pooled.locator('tbody tr')).toHaveCount(4);
+  for (const group of groups) expect(await rowOf(pooled, group, 'all')).toMatchObject({ 'condition group': group, participants: '2' });
   expect(errors).toEqual([]);
 });
