@@ -19,7 +19,7 @@ import type { TrialRecord } from './study-records.ts';
 import { kindOf, trialKind, type TrialKindName } from './trial-kinds/index.ts';
 import { scaleValues } from './trial-kinds/scale.ts';
 import { procedureParams, type ResponseColumns } from './trial-kinds/trial-kind.ts';
-import { advancePlan, initialPlanState, nextTestTrial, nextTrainingTrial, thresholdEstimates, type TrialSpec } from './trial-plan.ts';
+import { advancePlan, initialPlanState, nextTestTrial, nextTrainingTrial, specColumns, trackColumns, type TrialSpec } from './trial-plan.ts';
 
 /** Re-exported for the callers that read the simulator's percentiles with it. */
 export { quantile };
@@ -232,7 +232,6 @@ export function simulateStudyRecords(protocol: Protocol, protocolHash: string, w
       const before = plan.testDone;
       plan = advancePlan(ctx, plan, trial, answer.correct);
       testDone += plan.testDone - before;
-      const trackState = trial.track !== null ? plan.tracks[trial.track] : undefined;
       const firstTest = trial.block !== 'training' && trial.index === 0 && (run.partIndex ?? 0) === 0;
       const at = (ms: number) => new Date(start + records.length * 8000 + ms).toISOString();
       records.push({
@@ -243,29 +242,11 @@ export function simulateStudyRecords(protocol: Protocol, protocolHash: string, w
         participant: who.id,
         protocolId: protocol.id,
         protocolHash,
-        trial: trial.id,
-        block: trial.block,
-        index: trial.index,
-        procedure: trial.procedure,
-        track: trial.track,
-        caseId: trial.caseId,
-        condition: trial.condition,
-        method: trial.method,
-        run: trial.run,
-        clip: trial.clip,
-        clipFile: run.protocol.stimuli.clips.find((c) => c.id === trial.clip)?.file ?? '',
-        codec: trial.codec,
-        knob: trial.knob,
-        knobValue: trial.knobValue,
-        level: trial.level,
-        params: JSON.stringify(trial.params),
+        ...specColumns(ctx, trial),
         cr: trial.knob === 'cr' ? trial.knobValue : null,
-        referenceSide: trial.referenceSide,
         ...answer,
         rtMs: 1500,
-        levelAfter: trackState?.level ?? null,
-        reversals: trackState !== undefined && 'reversalLevels' in trackState ? trackState.reversalLevels.length : null,
-        thresholdAfter: trial.track !== null ? (thresholdEstimates(ctx, plan)[trial.track] ?? null) : null,
+        ...trackColumns(ctx, trial, plan),
         refreshHz: who.refreshHz ?? 60,
         frames: 300,
         droppedFrames: 0,

@@ -8,6 +8,7 @@ import { adaptiveProcedure, type AdaptiveState } from './adaptive-procedure.ts';
 import type { CodecParamValues, Protocol, RatingCase } from './protocol.ts';
 import { ADAPTIVE_TYPES } from './protocol-schema.ts';
 import { rngFor, shuffled } from './random.ts';
+import type { TrialRecord } from './study-records.ts';
 import { kindOf, trialKind, type TrialKindName } from './trial-kinds/index.ts';
 
 export type TrialBlock = 'training' | 'test' | 'catch';
@@ -192,4 +193,38 @@ export function thresholdEstimates(ctx: PlanContext, state: PlanState): Record<s
 /** Total test trials if known in advance (rating procedures), for the progress bar. */
 export function plannedTestTrials(ctx: PlanContext): number | null {
   return isAdaptive(ctx.protocol) ? null : caseSequence(ctx).length;
+}
+
+/** The record columns a trial's spec decides; the session and the simulator both write them. */
+export function specColumns(ctx: PlanContext, trial: TrialSpec): Pick<TrialRecord,
+  'trial' | 'block' | 'index' | 'procedure' | 'track' | 'caseId' | 'condition' | 'method' | 'run' | 'clip' | 'clipFile' | 'codec' | 'knob' | 'knobValue' | 'level' | 'params' | 'referenceSide'> {
+  return {
+    trial: trial.id,
+    block: trial.block,
+    index: trial.index,
+    procedure: trial.procedure,
+    track: trial.track,
+    caseId: trial.caseId,
+    condition: trial.condition,
+    method: trial.method,
+    run: trial.run,
+    clip: trial.clip,
+    clipFile: ctx.protocol.stimuli.clips.find((c) => c.id === trial.clip)?.file ?? '',
+    codec: trial.codec,
+    knob: trial.knob,
+    knobValue: trial.knobValue,
+    level: trial.level,
+    params: JSON.stringify(trial.params),
+    referenceSide: trial.referenceSide,
+  };
+}
+
+/** The adaptive track's columns after the trial (`plan`: the state its answer led to). */
+export function trackColumns(ctx: PlanContext, trial: TrialSpec, plan: PlanState): Pick<TrialRecord, 'levelAfter' | 'reversals' | 'thresholdAfter'> {
+  const state = trial.track !== null ? plan.tracks[trial.track] : undefined;
+  return {
+    levelAfter: state?.level ?? null,
+    reversals: state !== undefined && 'reversalLevels' in state ? state.reversalLevels.length : null,
+    thresholdAfter: trial.track !== null ? (thresholdEstimates(ctx, plan)[trial.track] ?? null) : null,
+  };
 }
