@@ -14,64 +14,42 @@ import { median } from './statistics.ts';
 
 const reason = { type: 'string', maxLength: 2000, description: 'Why the rule is there (shown with its exclusions).' } as const;
 
-const CATCH_ACCURACY = {
-  type: 'object',
-  additionalProperties: false,
-  required: ['kind', 'below'],
-  properties: {
-    kind: { enum: ['catch-accuracy'] },
-    below: { type: 'number', minimum: 0, maximum: 1, description: 'Exclude a participant whose fraction of correct catch trials is below this.' },
-    minCatchTrials: { type: 'integer', minimum: 1, default: 1, description: 'Fewer catch trials than this: the rule is skipped for that participant.' },
-    reason,
-  },
-} as const;
+/**
+ * One rule kind's schema: its `kind`, its parameters (`required` of them needed) and the
+ * optional `reason`, written once so each kind below is only its parameters.
+ */
+function ruleSchema<const K extends string, const R extends readonly string[], const P extends Record<string, unknown>>(kind: K, required: R, params: P) {
+  return {
+    type: 'object',
+    additionalProperties: false,
+    required: ['kind', ...required] as ['kind', ...R],
+    properties: { kind: { enum: [kind] as [K] }, ...params, reason } as { kind: { enum: [K] } } & P & { reason: typeof reason },
+  } as const;
+}
+
+const CATCH_ACCURACY = ruleSchema('catch-accuracy', ['below'], {
+  below: { type: 'number', minimum: 0, maximum: 1, description: 'Exclude a participant whose fraction of correct catch trials is below this.' },
+  minCatchTrials: { type: 'integer', minimum: 1, default: 1, description: 'Fewer catch trials than this: the rule is skipped for that participant.' },
+});
 
 /** ITU-R BT.500-14 Annex 1 §2.3.1; the defaults are the Recommendation's. */
-const BT500_SCREENING = {
-  type: 'object',
-  additionalProperties: false,
-  required: ['kind'],
-  properties: {
-    kind: { enum: ['bt500-screening'] },
-    outlierFraction: { type: 'number', minimum: 0, maximum: 1, default: 0.05, description: 'Reject when (P + Q) / scores exceeds this …' },
-    asymmetry: { type: 'number', minimum: 0, maximum: 1, default: 0.3, description: '… and |P − Q| / (P + Q) is below this.' },
-    reason,
-  },
-} as const;
+const BT500_SCREENING = ruleSchema('bt500-screening', [], {
+  outlierFraction: { type: 'number', minimum: 0, maximum: 1, default: 0.05, description: 'Reject when (P + Q) / scores exceeds this …' },
+  asymmetry: { type: 'number', minimum: 0, maximum: 1, default: 0.3, description: '… and |P − Q| / (P + Q) is below this.' },
+});
 
-const FULLSCREEN_EXITS = {
-  type: 'object',
-  additionalProperties: false,
-  required: ['kind', 'above'],
-  properties: {
-    kind: { enum: ['fullscreen-exits'] },
-    above: { type: 'integer', minimum: 0, description: 'Exclude a participant who left fullscreen more than this many times (sum of the trials\' `fullscreenExits`).' },
-    reason,
-  },
-} as const;
+const FULLSCREEN_EXITS = ruleSchema('fullscreen-exits', ['above'], {
+  above: { type: 'integer', minimum: 0, description: 'Exclude a participant who left fullscreen more than this many times (sum of the trials\' `fullscreenExits`).' },
+});
 
-const REFRESH_RATE = {
-  type: 'object',
-  additionalProperties: false,
-  required: ['kind', 'minHz', 'maxHz'],
-  properties: {
-    kind: { enum: ['refresh-rate'] },
-    minHz: { type: 'number', minimum: 0, description: 'Exclude when the median of the trials\' `refreshHz` is below this …' },
-    maxHz: { type: 'number', minimum: 0, description: '… or above this.' },
-    reason,
-  },
-} as const;
+const REFRESH_RATE = ruleSchema('refresh-rate', ['minHz', 'maxHz'], {
+  minHz: { type: 'number', minimum: 0, description: 'Exclude when the median of the trials\' `refreshHz` is below this …' },
+  maxHz: { type: 'number', minimum: 0, description: '… or above this.' },
+});
 
-const MIN_TEST_TRIALS = {
-  type: 'object',
-  additionalProperties: false,
-  required: ['kind', 'min'],
-  properties: {
-    kind: { enum: ['min-test-trials'] },
-    min: { type: 'integer', minimum: 1, description: 'Exclude a participant with fewer answered test trials (drop-outs).' },
-    reason,
-  },
-} as const;
+const MIN_TEST_TRIALS = ruleSchema('min-test-trials', ['min'], {
+  min: { type: 'integer', minimum: 1, description: 'Exclude a participant with fewer answered test trials (drop-outs).' },
+});
 
 const RULE_SCHEMAS = [CATCH_ACCURACY, BT500_SCREENING, FULLSCREEN_EXITS, REFRESH_RATE, MIN_TEST_TRIALS] as const;
 
