@@ -1,5 +1,6 @@
 /** bench-results/latest.md: the readable report of one `npm run bench` run. */
 import { ERROR_LEVELS_CM, paretoFront } from './summary.mjs';
+import { SUBSET_LABELS } from './acl.mjs';
 
 const fmt = (v, digits = 2) => (v === null || v === undefined || Number.isNaN(v) ? '–' : Number(v).toFixed(digits));
 const table = (head, rows) => [`| ${head.join(' | ')} |`, `|${head.map(() => '---').join('|')}|`, ...rows.map((r) => `| ${r.join(' | ')} |`)].join('\n');
@@ -27,7 +28,7 @@ export function writeMarkdown(report) {
     `- **Machine**: ${m.cpu}, ${m.cores} cores, ${m.memory_gb} GB; ${m.os}; ${m.rustc}; Node ${m.node}; ${m.chromium}. Load average at start: ${m.load_average_at_start.join(' / ')} (other work on the machine inflates times; the reference ratios below are measured in the same run to factor that out).`,
     `- **Date**: ${report.date}, run took ${report.duration_s} s (${Object.entries(report.step_seconds).map(([k, v]) => `${k} ${v} s`).join(', ')}).`,
     `- **Codecs registered**: ${codecs.join(', ')}. **Clips**: ${report.data.clips.length} (${report.data.dirs.join(', ')}).`,
-    '- Reproduce: `npm run bench` (options: `-- --data DIR`, `-- --skip rd|native|scaling|wasm-node|wasm-node-simd|chromium`). Plots: open `bench-results/latest.html`.',
+    '- Reproduce: `npm run bench` (options: `-- --data DIR`, `-- --skip build|primitives-db|rd|native|scaling|wasm-node|wasm-node-simd|chromium`, `-- --clips REGEX`, `-- --out DIR`). Plots: open `bench-results/latest.html`.',
   );
 
   const levelTable = (rows, what) => {
@@ -54,6 +55,8 @@ export function writeMarkdown(report) {
   levelTable(summary.at_error_levels, 'max');
   out('### At equal **mean** joint-position error');
   levelTable(summary.at_mean_error_levels ?? [], 'mean');
+
+  if (report.acl && summary.vs_acl) lines.push(...aclSection(report));
 
   const defaults = codecs.map((c) => {
     const info = report.codecs.find((x) => x.name === c);
@@ -136,4 +139,74 @@ export function writeMarkdown(report) {
   }
   out('## Notes', ...(report.notes.length ? report.notes.map((n) => `- ${n}`) : ['- none']));
   return lines.join('\n');
+}
+
+const extrap = (how) => (how === 'extrapolated' ? ' extrap.' : '');
+
+/**
+ * "Against ACL 2.1 at equal mean error": per subset, rows = mean-error levels, columns = ACL's
+ * CR and each codec's CR (× ACL); then the worst joint error (worst ÷ mean) at the same levels.
+ */
+export function aclSection(report) {
+  const { acl, summary, speed = [] } = report;
+  const rows = summary.vs_acl;
+  const levels = summary.vs_acl_levels_cm ?? [...new Set(rows.map((r) => r.mean_cm))];
+  const out = [];
+  const push = (...blocks) => blocks.forEach((b) => out.push(b, ''));
+  const decode = acl.curves.all?.points.map((p) => p.decode_ns_per_pose).filter((v) => v > 0) ?? [];
+  const ours = [...new Set(rows.map((r) => r.codec))]
+    .map((c) => [c, speed.find((s) => s.codec === c && s.runtime === 'native')])
+    .filter(([, s]) => s)
+    .map(([c, s]) => `${c} ${fmt(s.decode_us_per_frame)}`);
+  push(
+    '## Against ACL 2.1 at equal mean error',
+    `ACL ${acl.version}, commit ${acl.commit} (${acl.commit_date}); ${acl.build}. Its figures are measured on the shared clips, not in this run (\`tests/bench/acl-anchor.json\`, from ${acl.source}). ` +
+      `CR = raw float32 channel bytes ÷ stream bytes for both; mean error = joint-position error frame-weighted over the subset's clips (ACL's pooling; for codecs from the same per-clip reports), worst = the largest per-clip max. ` +
+      `Each codec's CR at a level is read off its own Pareto front (log CR linear in log mean error between neighbouring swept points, "–" outside its swept range); ACL's the same way between its threshold rows, "extrap." = up to ${acl.extrapolate}× past ACL's measured range along its end segment, "–" beyond. × ACL = codec CR ÷ ACL CR at the same mean error (> 1: smaller stream than ACL).` +
+      (decode.length ? ` ACL decodes a whole pose in ${Math.min(...decode)}–${Math.max(...decode)} ns natively (${fmt(Math.min(...decode) / 1000)}–${fmt(Math.max(...decode) / 1000)} µs/frame)${ours.length ? `; native decode µs/frame at default settings here: ${ours.join(', ')}` : ''}.` : ''),
+  );
+  for (const subset of Object.keys(acl.curves)) {
+    const sub = rows.filter((r) => r.subset === subset);
+    if (!sub.length) continue;
+    const codecs = [...new Set(sub.map((r) => r.codec))];
+    const curve = acl.curves[subset];
+    const at = (level, c) => sub.find((r) => r.mean_cm === level && r.codec === c);
+    const first = (level) => sub.find((r) => r.mean_cm === level);
+    const aclRange = `ACL measured mean ${fmt(curve.points[0]?.mean_cm, 3)}–${fmt(curve.points.at(-1)?.mean_cm, 3)} cm over ${curve.clips} clips${curve.derived ? ', pooled here from its per-clip rows (thresholds 0.5–4 cm only)' : ''}`;
+    const clipsHere = Math.max(...(report.rd ?? []).map((p) => p.subsets?.[subset]?.clips ?? 0), 0);
+    push(
+      `### ${SUBSET_LABELS[subset] ?? subset} (${clipsHere || '?'} clips in this run; ${aclRange})`,
+      table(
+        ['mean cm', 'ACL CR', ...codecs.map((c) => `${c} CR (× ACL)`)],
+        levels.map((level) => {
+          const a = first(level);
+          return [
+            fmt(level, 2),
+            a?.acl_cr ? `${fmt(a.acl_cr, 2)}${extrap(a.acl_how)}` : '–',
+            ...codecs.map((c) => {
+              const r = at(level, c);
+              if (!r?.cr) return '–';
+              return `${fmt(r.cr, 2)} (${r.x_acl ? `${fmt(r.x_acl, 2)}×${extrap(r.acl_how)}` : '–'})`;
+            }),
+          ];
+        }),
+      ),
+      'Worst joint error at the same mean error, cm (worst ÷ mean):',
+      table(
+        ['mean cm', 'ACL worst', ...codecs.map((c) => `${c} worst`)],
+        levels.map((level) => {
+          const a = first(level);
+          return [
+            fmt(level, 2),
+            a?.acl_worst_cm ? `${fmt(a.acl_worst_cm, 2)} (${fmt(a.acl_worst_ratio, 1)})${extrap(a.acl_how)}` : '–',
+            ...codecs.map((c) => {
+              const r = at(level, c);
+              return r?.worst_cm ? `${fmt(r.worst_cm, 2)} (${fmt(r.worst_ratio, 1)})` : '–';
+            }),
+          ];
+        }),
+      ),
+    );
+  }
+  return out;
 }

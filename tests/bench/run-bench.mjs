@@ -4,7 +4,11 @@
  * baselines, native / WASM-in-Node / WASM-in-Chromium speed with and without SIMD, scaling to
  * 100 k frames) and writes bench-results/latest.{json,md,html}. Options:
  *   --data DIR     also sweep the clips of DIR (repeatable)
- *   --skip STEP    skip a step: rd, native, scaling, wasm-node, chromium (repeatable)
+ *   --skip STEP    skip a step: build, primitives-db, rd, native, scaling, wasm-node,
+ *                  wasm-node-simd, chromium (repeatable)
+ *   --clips REGEX  R–D on only the clips whose path (relative to its data folder) matches, e.g.
+ *                  a quick check: --clips '02_01|61_06|01_01' --skip build --skip native …
+ *   --out DIR      write the report there instead of bench-results/ (e.g. for a quick check)
  */
 import { mkdirSync, readFileSync, writeFileSync, existsSync } from 'node:fs';
 import os from 'node:os';
@@ -15,14 +19,13 @@ import { nativeSpeed } from './native-speed.mjs';
 import { wasmNodeSpeed } from './wasm-node.mjs';
 import { run, timed } from './process.mjs';
 import { compareAtErrorLevels, realTimeCharacters } from './summary.mjs';
+import { ACL_EXTRAPOLATE, ACL_SUBSETS, MEAN_ERROR_LEVELS_CM, aclCoverageNotes, aclCurve, compareWithAcl, loadAclAnchor, subsetPoints } from './acl.mjs';
 import { writeMarkdown } from './report-md.mjs';
 import { writePlotPage } from './plot-html.mjs';
 import { resolveDataDir } from '../../web/server/mocap-data-dir.mjs';
 
 const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 const wasmDir = path.join(repoRoot, 'wasm');
-const outDir = path.join(repoRoot, 'bench-results');
-const tmpDir = path.join(outDir, 'tmp');
 const cli = path.join(wasmDir, 'target', 'release', 'mocap-codec');
 const dataDir = resolveDataDir(repoRoot).dir;
 /** Training clips for the primitive database (the thesis trains on 02_02, 61_04, 94_01). */
@@ -31,6 +34,8 @@ const PRIMITIVE_TRAINING = ['asf-amc/02/02_02.amc', 'asf-amc/61/61_04.amc'];
 const args = process.argv.slice(2);
 const option = (name) => args.flatMap((a, i) => (a === name && args[i + 1] ? [args[i + 1]] : []));
 const skip = new Set(option('--skip'));
+const outDir = path.resolve(option('--out').at(-1) ?? path.join(repoRoot, 'bench-results'));
+const tmpDir = path.join(outDir, 'tmp');
 const notes = [];
 const stepSeconds = {};
 const log = (message) => console.log(`[bench] ${message}`);
@@ -141,7 +146,11 @@ await step('build', async () => {
 });
 const codecs = await codecList();
 log(`codecs registered: ${codecs.map((c) => c.name).join(', ')}`);
-const clips = [dataDir, ...option('--data')].flatMap(clipFiles);
+const clipPattern = option('--clips').length ? new RegExp(option('--clips').join('|')) : null;
+const clips = [dataDir, ...option('--data')].flatMap((dir) => clipFiles(dir).filter((f) => !clipPattern || clipPattern.test(path.relative(dir, f))));
+if (clipPattern) notes.push(`R–D on the ${clips.length} clips matching --clips ${clipPattern.source} only`);
+const aclAnchor = loadAclAnchor();
+notes.push(...aclCoverageNotes(clips, aclAnchor));
 log(`R–D clips: ${clips.length}`);
 
 const db = codecs.some((c) => c.name === 'primitives') ? await step('primitives-db', primitiveDatabase) : null;
@@ -153,7 +162,7 @@ await step('rd', async () => {
   const curve = (name, baseline, info, rows, fixed = {}) => {
     for (const r of rows) {
       for (const rep of r.reports) fpsByClip.set(rep.clip, rep.fps);
-      rd.push({ codec: name, registry_codec: info.name, baseline, knob: info.knob, value: r.value, settings: { ...fixed, [info.knob]: r.value }, ...r.point });
+      rd.push({ codec: name, registry_codec: info.name, baseline, knob: info.knob, value: r.value, settings: { ...fixed, [info.knob]: r.value }, ...r.point, subsets: subsetPoints(r.reports, clips, aclAnchor) });
     }
   };
   for (const info of codecs) {
@@ -211,6 +220,11 @@ await step('chromium', async () => {
 
 const curves = {};
 for (const p of rd) (curves[p.codec] ??= { baseline: p.baseline, points: [] }).points.push(p);
+/** Per ACL subset, every non-baseline curve's points pooled over that subset's clips. */
+const curvesBySubset = {};
+for (const s of ACL_SUBSETS) {
+  for (const p of rd.filter((x) => !x.baseline && x.subsets?.[s])) ((curvesBySubset[s] ??= {})[p.codec] ??= []).push(p.subsets[s]);
+}
 const report = {
   machine: { ...(await machine()), chromium_user_agent: chromiumAgent },
   commit: await commit(),
@@ -225,6 +239,15 @@ const report = {
     at_error_levels: compareAtErrorLevels(curves),
     at_mean_error_levels: compareAtErrorLevels(curves, undefined, (p) => p.pos_err_mean_cm),
     interpolation: 'log(kbps) linear in log(max joint error) between neighbouring Pareto-front points',
+    vs_acl_levels_cm: MEAN_ERROR_LEVELS_CM,
+    vs_acl: compareWithAcl(curvesBySubset, aclAnchor, { levels: MEAN_ERROR_LEVELS_CM, extrapolate: ACL_EXTRAPOLATE }),
+    vs_acl_interpolation: `per subset, log(CR) and log(worst error) linear in log(frame-weighted mean joint error) between neighbouring points: the codec's Pareto front (blank outside its range) and ACL's rows (extended along the end segment by at most ${ACL_EXTRAPOLATE}× in mean error, marked extrapolated; blank beyond)`,
+  },
+  acl: {
+    source: aclAnchor.source,
+    ...aclAnchor.acl,
+    extrapolate: ACL_EXTRAPOLATE,
+    curves: Object.fromEntries(ACL_SUBSETS.map((s) => [s, aclCurve(s, aclAnchor)])),
   },
   baselines: baselinesInfo,
   scaling,
@@ -233,5 +256,5 @@ const report = {
 writeFileSync(path.join(outDir, 'latest.json'), `${JSON.stringify(report, null, 1)}\n`);
 writeFileSync(path.join(outDir, 'latest.md'), writeMarkdown(report));
 writeFileSync(path.join(outDir, 'latest.html'), writePlotPage(report, repoRoot));
-log(`wrote bench-results/latest.{json,md,html} in ${report.duration_s} s`);
+log(`wrote ${path.relative(repoRoot, outDir) || '.'}/latest.{json,md,html} in ${report.duration_s} s`);
 if (notes.length) log(`notes:\n  ${notes.join('\n  ')}`);
