@@ -2,6 +2,7 @@
 //! module per codec. A codec turns a clip's motion into a parameter blob plus independent
 //! segments; [`stream`] wraps them in the container with the skeleton block.
 
+pub mod bounded;
 pub mod crowd;
 pub mod importance;
 pub mod lossless;
@@ -118,12 +119,13 @@ pub trait Codec: Sync {
 }
 
 /// Every registered codec, in the order UIs list them.
-pub fn registry() -> [&'static dyn Codec; 4] {
+pub fn registry() -> [&'static dyn Codec; 5] {
     [
         &wavelet::WaveletCodec,
         &lossless::LosslessCodec,
         &spiht::SpihtCodec,
         &primitives::PrimitivesCodec,
+        &bounded::BoundedCodec,
     ]
 }
 

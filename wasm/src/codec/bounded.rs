@@ -1,0 +1,805 @@
+//! `bounded` — wavelet coding under a guaranteed joint-position error bound.
+//!
+//! The knob is `bound_cm`: no joint (end sites included) of any decoded frame is further
+//! than that from its original world position. The bound is on joint positions, not on
+//! ACL's 3 cm virtual-vertex shell; `eval` reports both (`vtx_err_max_cm`).
+//!
+//! Per segment of at most `segment_seconds` (one second by default, so any second decodes on
+//! its own for seeking, streaming and the crowd view):
+//! 1. rotation channels are unwrapped over the clip (as in `wavelet`); every channel of the
+//!    segment is extended symmetrically to the next power of two and CDF 9/7 transformed down
+//!    to one approximation coefficient ([`segment_layout`]);
+//! 2. every coefficient is quantised with a dead zone, channel `c` of joint `j` with the step
+//!    `2^((e + 4·o_j)/8) cm · scale_c` ([`channel_scales`]): `scale_c` turns centimetres of
+//!    motion at the far end of what the channel moves into channel units, so one exponent
+//!    spends error evenly over the body instead of by channel units;
+//! 3. closed loop: the encoder decodes what it would write and runs forward kinematics on it.
+//!    `e` is the largest exponent with all offsets `o_j` = 0 whose decoded segment keeps every
+//!    joint of every frame within the bound (bracketed, then bisected); then, from the root
+//!    down, each joint's offset `o_j` is raised while the bound still holds — limbs far from
+//!    the segment's worst chain get coarser steps. Error adds up along the hierarchy, so
+//!    only checking the decoded positions makes the bound hold;
+//! 4. the quantised coefficients are run-length and context coded by [`crate::entropy`],
+//!    band by band ([`coding_order`]).
+//!
+//! Segment payload: `e` as one signed byte; the offsets `o_j` of the joints that have
+//! channels, in skeleton order, two nibbles to a byte (low first); the coefficients. The
+//! parameter blob is the layout version alone: the scales follow from the skeleton block.
+//!
+//! What was measured and not kept is in `bounded.md`.
+
+use super::params::{ParamKind, ParamSpec, Params};
+use super::slice_layout::SliceLayout;
+use super::{Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources, SegmentDecoder};
+use crate::bitstream::bytes::{ByteReader, ByteWriter};
+use crate::bitstream::container::{Segment, StreamHeader};
+use crate::entropy::{decode_coefficients, encode_coefficients};
+use crate::error::{Error, Result};
+use crate::model::rotation::{add, length, sub};
+use crate::model::{ChannelKind, Clip, Kinematics, Quat, Skeleton};
+use crate::transform::{self, unwrap, Cdf97};
+
+/// Version of this codec's parameter blob and segment layout.
+const LAYOUT_VERSION: u8 = 1;
+/// Steps are `2^(e / STEP_RESOLUTION)` cm.
+const STEP_RESOLUTION: f64 = 8.0;
+/// Smallest and largest step exponents: 0.004 cm … 2^15.9 cm. The smallest keeps every
+/// quantised value of a real clip far inside `i32` and reaches every bound the knob allows.
+const EXPONENT_RANGE: (i32, i32) = (-64, 127);
+/// A joint's step offset counts in units of this many exponent steps (half octaves), up to
+/// [`MAX_OFFSET`] (one nibble).
+const OFFSET_UNIT: i32 = 4;
+const MAX_OFFSET: u8 = 15;
+/// Dead-zone rounding offset: a coefficient becomes nonzero from `(0.5 + DEAD_ZONE) · step`.
+const DEAD_ZONE: f64 = 0.1;
+/// Rotation channels of joints that move less than this (a finger, a toe tip) are scaled as
+/// if they moved a point this far, so their angles are not left unbounded — ACL's virtual
+/// vertices sit at the same 3 cm.
+const MIN_REACH_CM: f64 = 3.0;
+/// The encoder keeps this much of the bound in reserve for the f32 rounding of positions
+/// that `eval` and viewers do after it.
+const BOUND_MARGIN: f64 = 1e-4;
+
+pub struct BoundedCodec;
+
+impl Codec for BoundedCodec {
+    fn info(&self) -> CodecInfo {
+        CodecInfo {
+            name: "bounded",
+            description: "CDF 9/7 per channel in one-second segments, steps scaled by limb reach, the step chosen in closed loop so that no joint of any frame moves further than the bound.",
+            knob: "bound_cm",
+            knob_scale: KnobScale::Log,
+            capabilities: Capabilities { embedded: false, needs_database: false, sequential: false },
+            params: vec![
+                ParamSpec {
+                    name: "bound_cm",
+                    kind: ParamKind::Number { default: 1.0, min: 0.02, max: 50.0, step: 0.01, integer: false },
+                    description: "Largest allowed distance of any decoded joint from its original position, in cm.",
+                },
+                ParamSpec {
+                    name: "segment_seconds",
+                    kind: ParamKind::Number { default: 1.0, min: 0.05, max: 10.0, step: 0.05, integer: false },
+                    description: "Length of each independently decodable segment, in seconds of motion.",
+                },
+            ],
+        }
+    }
+
+    fn encode(&self, clip: &Clip, params: &Params, _resources: &Resources) -> Result<Encoded> {
+        let bound_cm = params.number("bound_cm")?;
+        let segment_frames =
+            ((params.number("segment_seconds")? * clip.motion.frame_rate).round() as usize).max(1);
+        let shape = ChannelShape::new(&clip.skeleton)?;
+        let full_turn = 2.0 * clip.skeleton.angle_unit.half_turn();
+        let mut channels = Vec::with_capacity(clip.motion.channels);
+        for (c, &rotation) in shape.rotation.iter().enumerate() {
+            let mut values = clip.motion.channel(c);
+            if rotation {
+                unwrap::unwrap(&mut values, full_turn)?;
+            }
+            channels.push(values);
+        }
+        let limit = bound_cm * (1.0 - BOUND_MARGIN);
+        let frames = clip.motion.frame_count();
+        let mut segments = Vec::new();
+        let mut first = 0;
+        while first < frames {
+            let len = segment_frames.min(frames - first);
+            let original =
+                &clip.motion.data[first * shape.channels()..(first + len) * shape.channels()];
+            let slices: Vec<&[f64]> = channels.iter().map(|ch| &ch[first..first + len]).collect();
+            let payload = SegmentEncoder::new(&shape, &slices, original).encode(limit)?;
+            segments.push(Segment { first_frame: first as u32, frame_count: len as u32, payload });
+            first += len;
+        }
+        let mut blob = ByteWriter::new();
+        blob.u8(LAYOUT_VERSION);
+        Ok(Encoded { params: blob.into_bytes(), segments })
+    }
+
+    fn decoder(
+        &self,
+        skeleton: &Skeleton,
+        header: &StreamHeader,
+        _resources: &Resources,
+    ) -> Result<Box<dyn SegmentDecoder>> {
+        let mut reader = ByteReader::new(&header.params);
+        let version = reader.u8("bounded layout version")?;
+        if version != LAYOUT_VERSION {
+            return Err(Error::FutureVersion {
+                found: version as u32,
+                supported: LAYOUT_VERSION as u32,
+            });
+        }
+        Ok(Box::new(BoundedDecoder { shape: ChannelShape::new(skeleton)? }))
+    }
+}
+
+/// What the encoder and decoder both derive from the skeleton.
+struct ChannelShape {
+    rotation: Vec<bool>,
+    /// Per channel, the index of its joint among the joints that have channels (the joint's
+    /// step offset in [`Steps`]).
+    slot: Vec<usize>,
+    slots: usize,
+    /// The channels of each slot's joint (consecutive in a frame).
+    slot_channels: Vec<std::ops::Range<usize>>,
+    hierarchy: Hierarchy,
+    scales: Vec<f64>,
+    half_turn: f64,
+    kinematics: Kinematics,
+    to_radians: f64,
+    unit_cm: f64,
+}
+
+impl ChannelShape {
+    fn new(skeleton: &Skeleton) -> Result<ChannelShape> {
+        let channels = skeleton.channels();
+        let mut slot = Vec::with_capacity(channels.len());
+        let mut slot_channels: Vec<std::ops::Range<usize>> = Vec::new();
+        for (i, c) in channels.iter().enumerate() {
+            match slot_channels.last_mut() {
+                Some(range) if channels[i - 1].joint == c.joint => range.end = i + 1,
+                _ => slot_channels.push(i..i + 1),
+            }
+            slot.push(slot_channels.len() - 1);
+        }
+        Ok(ChannelShape {
+            rotation: channels.iter().map(|c| c.kind.is_rotation()).collect(),
+            slot,
+            slots: slot_channels.len(),
+            slot_channels,
+            hierarchy: Hierarchy::new(skeleton),
+            scales: channel_scales(skeleton),
+            half_turn: skeleton.angle_unit.half_turn(),
+            kinematics: Kinematics::new(skeleton)?,
+            to_radians: skeleton.angle_unit.to_radians(),
+            unit_cm: skeleton.unit_cm,
+        })
+    }
+
+    fn channels(&self) -> usize {
+        self.rotation.len()
+    }
+
+    /// Step of channel `c` in channel units.
+    fn delta(&self, steps: &Steps, c: usize) -> f64 {
+        let exponent = steps.base + OFFSET_UNIT * i32::from(steps.offsets[self.slot[c]]);
+        (exponent as f64 / STEP_RESOLUTION).exp2() * self.scales[c]
+    }
+
+    /// Decoded samples (`frame_count × channels`, row-major) of quantised coefficients coded
+    /// with `steps`: the decoder's output, and what the encoder verifies.
+    fn reconstruct(
+        &self,
+        quantised: &[i32],
+        steps: &Steps,
+        layout: SliceLayout,
+    ) -> Result<Vec<f32>> {
+        let frame_count = layout.len;
+        let channels = self.channels();
+        let mut samples = vec![0f32; frame_count * channels];
+        let mut signal = vec![0f64; layout.padded];
+        for c in 0..channels {
+            self.reconstruct_channel(c, quantised, steps, layout, &mut signal, &mut samples)?;
+        }
+        Ok(samples)
+    }
+
+    /// Channel `c` of [`Self::reconstruct`], written into `samples` (`signal` is scratch of
+    /// `layout.padded` values).
+    fn reconstruct_channel(
+        &self,
+        c: usize,
+        quantised: &[i32],
+        steps: &Steps,
+        layout: SliceLayout,
+        signal: &mut [f64],
+        samples: &mut [f32],
+    ) -> Result<()> {
+        let delta = self.delta(steps, c);
+        let coefficients = &quantised[c * layout.padded..(c + 1) * layout.padded];
+        for (v, &q) in signal.iter_mut().zip(coefficients) {
+            *v = q as f64 * delta;
+        }
+        transform::inverse(&Cdf97, signal, layout.levels);
+        let values = &mut signal[..layout.len];
+        if self.rotation[c] {
+            unwrap::wrap(values, 2.0 * self.half_turn, -self.half_turn)?;
+        }
+        let channels = self.channels();
+        for (f, &v) in values.iter().enumerate() {
+            samples[f * channels + c] = v as f32;
+        }
+        Ok(())
+    }
+}
+
+/// The skeleton's tree as the closed loop walks it: which joints a joint's channels move,
+/// and each joint's world pose from its parent's, exactly as [`Kinematics::pose`] does it.
+struct Hierarchy {
+    parents: Vec<Option<usize>>,
+    /// Per joint, itself and every joint below it, parents before children.
+    subtrees: Vec<Vec<usize>>,
+    offsets: Vec<[f64; 3]>,
+    /// Per joint, its translation channels: (index in the frame, axis index).
+    translations: Vec<Vec<(usize, usize)>>,
+    /// The joint of each slot.
+    slot_joint: Vec<usize>,
+}
+
+impl Hierarchy {
+    fn new(skeleton: &Skeleton) -> Hierarchy {
+        let joints = &skeleton.joints;
+        let starts = skeleton.channel_starts();
+        let parents: Vec<Option<usize>> = joints.iter().map(|j| j.parent).collect();
+        let below = |k: usize, j: usize| {
+            let mut at = Some(k);
+            while let Some(a) = at {
+                if a == j {
+                    return true;
+                }
+                at = parents[a];
+            }
+            false
+        };
+        let subtrees = (0..joints.len())
+            .map(|j| (j..joints.len()).filter(|&k| below(k, j)).collect())
+            .collect();
+        let translations = joints
+            .iter()
+            .enumerate()
+            .map(|(j, joint)| {
+                joint
+                    .channels
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, c)| match c {
+                        ChannelKind::Translation(a) => Some((starts[j] + i, a.index())),
+                        ChannelKind::Rotation(_) => None,
+                    })
+                    .collect()
+            })
+            .collect();
+        let slot_joint = joints
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| !j.channels.is_empty())
+            .map(|(i, _)| i)
+            .collect();
+        Hierarchy {
+            parents,
+            subtrees,
+            offsets: joints.iter().map(|j| j.offset).collect(),
+            translations,
+            slot_joint,
+        }
+    }
+
+    /// Joint `j`'s rest offset moved by its translation channels in `frame`.
+    fn local_vector(&self, j: usize, frame: &[f32]) -> [f64; 3] {
+        let mut local = self.offsets[j];
+        for &(channel, axis) in &self.translations[j] {
+            local[axis] += frame[channel] as f64;
+        }
+        local
+    }
+
+    /// World rotation and position of a joint from its local rotation and vector and its
+    /// parent's world pose.
+    fn world(parent: Option<(Quat, [f64; 3])>, local: Quat, vector: [f64; 3]) -> (Quat, [f64; 3]) {
+        match parent {
+            Some((rotation, position)) => {
+                (rotation.compose(local).normalized(), add(position, rotation.rotate(vector)))
+            }
+            None => (local.normalized(), vector),
+        }
+    }
+}
+
+/// Per channel, the channel units that move the farthest point the channel drives by 1 cm:
+/// for a rotation, 1 / (reach in cm × radians per unit) with the reach of everything below
+/// the joint ([`Skeleton::limb_lengths`], at least [`MIN_REACH_CM`]); for a translation,
+/// 1 / (cm per length unit). An error of `s · scale` in every channel moves each joint by
+/// about `s` per channel above it.
+pub fn channel_scales(skeleton: &Skeleton) -> Vec<f64> {
+    let reach = skeleton.limb_lengths();
+    let to_radians = skeleton.angle_unit.to_radians();
+    skeleton
+        .channels()
+        .iter()
+        .map(|c| {
+            if c.kind.is_rotation() {
+                1.0 / ((reach[c.joint] * skeleton.unit_cm).max(MIN_REACH_CM) * to_radians)
+            } else {
+                1.0 / skeleton.unit_cm
+            }
+        })
+        .collect()
+}
+
+/// A segment's steps: channel `c` of the joint in slot `j` has the step
+/// `2^((base + OFFSET_UNIT · offsets[j]) / STEP_RESOLUTION)` cm `· scale_c`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Steps {
+    base: i32,
+    offsets: Vec<u8>,
+}
+
+impl Steps {
+    /// Exponent byte, then the offsets two to a byte (low nibble first).
+    fn write(&self, out: &mut Vec<u8>) {
+        out.push(self.base as i8 as u8);
+        out.extend(self.offsets.chunks(2).map(|p| p[0] | p.get(1).map_or(0, |&h| h << 4)));
+    }
+
+    fn read(reader: &mut ByteReader, slots: usize) -> Result<Steps> {
+        let base = reader.u8("bounded step exponent")? as i8 as i32;
+        let (min, max) = EXPONENT_RANGE;
+        if !(min..=max).contains(&base) {
+            return Err(Error::Corrupt {
+                what: format!("bounded step exponent {base} out of range"),
+            });
+        }
+        let packed = reader.raw(slots.div_ceil(2), "bounded step offsets")?;
+        let offsets = (0..slots).map(|j| (packed[j / 2] >> (4 * (j % 2))) & 0x0f).collect();
+        Ok(Steps { base, offsets })
+    }
+}
+
+/// One segment's transform and the closed-loop choice of its step.
+struct SegmentEncoder<'a> {
+    shape: &'a ChannelShape,
+    layout: SliceLayout,
+    /// CDF 9/7 coefficients of every channel, channel after channel.
+    coefficients: Vec<f64>,
+    /// World joint positions of the original frames, frame after frame, file units.
+    original: Vec<[f64; 3]>,
+}
+
+impl<'a> SegmentEncoder<'a> {
+    fn new(shape: &'a ChannelShape, slices: &[&[f64]], original_samples: &[f32]) -> Self {
+        let len = slices.first().map_or(0, |s| s.len());
+        let layout = segment_layout(len).expect("a clip's segment length fits usize");
+        let mut coefficients = Vec::with_capacity(layout.padded * slices.len());
+        for slice in slices {
+            let mut c = layout.extend(slice);
+            transform::forward(&Cdf97, &mut c, layout.levels);
+            coefficients.extend(c);
+        }
+        let original = original_samples
+            .chunks_exact(shape.channels().max(1))
+            .flat_map(|frame| shape.kinematics.pose(frame, shape.to_radians).positions)
+            .collect();
+        SegmentEncoder { shape, layout, coefficients, original }
+    }
+
+    fn quantise(&self, steps: &Steps) -> Vec<i32> {
+        let mut quantised = vec![0; self.coefficients.len()];
+        for c in 0..self.shape.channels() {
+            self.quantise_channel(c, steps, &mut quantised);
+        }
+        quantised
+    }
+
+    fn quantise_channel(&self, c: usize, steps: &Steps, quantised: &mut [i32]) {
+        let delta = self.shape.delta(steps, c);
+        let range = c * self.layout.padded..(c + 1) * self.layout.padded;
+        for (q, &v) in quantised[range.clone()].iter_mut().zip(&self.coefficients[range]) {
+            let level = (v.abs() / delta + 0.5 - DEAD_ZONE).floor().max(0.0);
+            *q = (level.min(i32::MAX as f64) as i32) * if v < 0.0 { -1 } else { 1 };
+        }
+    }
+
+    /// The quantised coefficients with `steps` if their decoded frames keep every joint
+    /// within `limit_cm`.
+    fn within(&self, steps: &Steps, limit_cm: f64) -> Result<Option<Vec<i32>>> {
+        let quantised = self.quantise(steps);
+        let samples = self.shape.reconstruct(&quantised, steps, self.layout)?;
+        let joints = self.shape.kinematics.joint_count();
+        let limit = limit_cm / self.shape.unit_cm;
+        for (f, frame) in samples.chunks_exact(self.shape.channels().max(1)).enumerate() {
+            let pose = self.shape.kinematics.pose(frame, self.shape.to_radians);
+            let original = &self.original[f * joints..(f + 1) * joints];
+            for (p, o) in pose.positions.iter().zip(original) {
+                let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+                if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() > limit {
+                    return Ok(None);
+                }
+            }
+        }
+        Ok(Some(quantised))
+    }
+
+    /// The payload with the coarsest steps found that keep the bound: the largest common
+    /// exponent (bracketed from the bound itself in octave jumps, then bisected), then each
+    /// joint's offset raised while the bound still holds, root first (measured better than
+    /// leaves first, `bounded.md`). Only steps that passed are written.
+    fn encode(&self, limit_cm: f64) -> Result<Vec<u8>> {
+        let (min, max) = EXPONENT_RANGE;
+        let slots = self.shape.slots;
+        let at = |base: i32| Steps { base, offsets: vec![0; slots] };
+        let start = ((STEP_RESOLUTION * limit_cm.log2()).round() as i32).clamp(min, max);
+        let (mut pass, mut fail);
+        let mut jump = STEP_RESOLUTION as i32;
+        if let Some(q) = self.within(&at(start), limit_cm)? {
+            pass = (at(start), q);
+            fail = max + 1;
+            while pass.0.base < max {
+                let next = at((pass.0.base + jump).min(max));
+                match self.within(&next, limit_cm)? {
+                    Some(q) => pass = (next, q),
+                    None => {
+                        fail = next.base;
+                        break;
+                    }
+                }
+                jump *= 2;
+            }
+        } else {
+            fail = start;
+            loop {
+                if fail == min {
+                    return Err(Error::Unsupported {
+                        what: format!("bounded: no step reaches the bound of {limit_cm} cm"),
+                    });
+                }
+                let next = at((fail - jump).max(min));
+                if let Some(q) = self.within(&next, limit_cm)? {
+                    pass = (next, q);
+                    break;
+                }
+                fail = next.base;
+                jump *= 2;
+            }
+        }
+        while fail - pass.0.base > 1 {
+            let mid = at(pass.0.base + (fail - pass.0.base) / 2);
+            match self.within(&mid, limit_cm)? {
+                Some(q) => pass = (mid, q),
+                None => fail = mid.base,
+            }
+        }
+        let mut best = Decoded::new(self, pass.0, pass.1)?;
+        for slot in 0..slots {
+            while best.steps.offsets[slot] < MAX_OFFSET
+                && best.steps.base + OFFSET_UNIT * i32::from(best.steps.offsets[slot] + 1) <= max
+            {
+                if !best.coarsen(self, slot, limit_cm)? {
+                    break;
+                }
+            }
+        }
+        let pass = (best.steps, best.quantised);
+        let mut payload = Vec::new();
+        pass.0.write(&mut payload);
+        let order = coding_order(self.layout, self.shape.channels());
+        let coded: Vec<i32> = order.iter().map(|&i| pass.1[i]).collect();
+        payload.extend_from_slice(&encode_coefficients(&coded));
+        Ok(payload)
+    }
+}
+
+/// The best steps found so far for a segment, with their decoded frames and world poses
+/// (frames × joints), so that coarsening one joint is checked by decoding only its channels
+/// and recomputing only the joints below it.
+struct Decoded {
+    steps: Steps,
+    quantised: Vec<i32>,
+    samples: Vec<f32>,
+    locals: Vec<Quat>,
+    vectors: Vec<[f64; 3]>,
+    world: Vec<(Quat, [f64; 3])>,
+}
+
+impl Decoded {
+    fn new(encoder: &SegmentEncoder, steps: Steps, quantised: Vec<i32>) -> Result<Decoded> {
+        let shape = encoder.shape;
+        let samples = shape.reconstruct(&quantised, &steps, encoder.layout)?;
+        let joints = shape.kinematics.joint_count();
+        let frames = encoder.layout.len;
+        let (mut locals, mut vectors, mut world) = (
+            Vec::with_capacity(frames * joints),
+            Vec::with_capacity(frames * joints),
+            Vec::with_capacity(frames * joints),
+        );
+        for frame in samples.chunks_exact(shape.channels().max(1)) {
+            let first = world.len();
+            for j in 0..joints {
+                let local = shape.kinematics.local_rotation(j, frame, shape.to_radians);
+                let vector = shape.hierarchy.local_vector(j, frame);
+                let parent = shape.hierarchy.parents[j].map(|p| world[first + p]);
+                locals.push(local);
+                vectors.push(vector);
+                world.push(Hierarchy::world(parent, local, vector));
+            }
+        }
+        Ok(Decoded { steps, quantised, samples, locals, vectors, world })
+    }
+
+    /// Raises the step offset of `slot` by one if every joint it moves stays within
+    /// `limit_cm` in every frame; tells whether it did.
+    fn coarsen(&mut self, encoder: &SegmentEncoder, slot: usize, limit_cm: f64) -> Result<bool> {
+        let shape = encoder.shape;
+        let mut steps = self.steps.clone();
+        steps.offsets[slot] += 1;
+        let mut quantised = self.quantised.clone();
+        let mut samples = self.samples.clone();
+        let mut signal = vec![0f64; encoder.layout.padded];
+        for c in shape.slot_channels[slot].clone() {
+            encoder.quantise_channel(c, &steps, &mut quantised);
+            shape.reconstruct_channel(
+                c,
+                &quantised,
+                &steps,
+                encoder.layout,
+                &mut signal,
+                &mut samples,
+            )?;
+        }
+        let joint = shape.hierarchy.slot_joint[slot];
+        let subtree = &shape.hierarchy.subtrees[joint];
+        let joints = shape.kinematics.joint_count();
+        let limit = limit_cm / shape.unit_cm;
+        // New world poses of the subtree, frame after frame (subtree order).
+        let mut moved = Vec::with_capacity(subtree.len() * encoder.layout.len);
+        let mut scratch = vec![(Quat::IDENTITY, [0.0; 3]); joints];
+        let mut joint_locals = Vec::with_capacity(encoder.layout.len);
+        for (f, frame) in samples.chunks_exact(shape.channels().max(1)).enumerate() {
+            let at = f * joints;
+            let local = shape.kinematics.local_rotation(joint, frame, shape.to_radians);
+            let vector = shape.hierarchy.local_vector(joint, frame);
+            joint_locals.push((local, vector));
+            for &k in subtree {
+                let (local, vector) = if k == joint {
+                    (local, vector)
+                } else {
+                    (self.locals[at + k], self.vectors[at + k])
+                };
+                let parent = shape.hierarchy.parents[k].map(|p| {
+                    if k == joint {
+                        self.world[at + p]
+                    } else {
+                        scratch[p]
+                    }
+                });
+                scratch[k] = Hierarchy::world(parent, local, vector);
+                let d = sub(scratch[k].1, encoder.original[at + k]);
+                if length(d) > limit {
+                    return Ok(false);
+                }
+                moved.push(scratch[k]);
+            }
+        }
+        for (f, chunk) in moved.chunks_exact(subtree.len()).enumerate() {
+            let at = f * joints;
+            (self.locals[at + joint], self.vectors[at + joint]) = joint_locals[f];
+            for (&k, &pose) in subtree.iter().zip(chunk) {
+                self.world[at + k] = pose;
+            }
+        }
+        (self.steps, self.quantised, self.samples) = (steps, quantised, samples);
+        Ok(true)
+    }
+}
+
+/// A segment of `len` frames extended to the next power of two and transformed down to one
+/// approximation coefficient per channel: the approximation band holds absolute angles, the
+/// costliest values, and every level that moves signal into detail bands makes them cheaper.
+/// `None` when the power of two does not fit `usize` (a hostile frame count).
+fn segment_layout(len: usize) -> Option<SliceLayout> {
+    let padded = len.max(1).checked_next_power_of_two()?;
+    Some(SliceLayout { len, padded, levels: padded.trailing_zeros() as usize, approx: 1 })
+}
+
+/// The order coefficients are entropy coded in: band by band from the approximation to the
+/// finest detail, each band channel after channel, so the long zero runs of the fine bands
+/// of every channel follow each other. Values are indices into the channel-major layout.
+fn coding_order(layout: SliceLayout, channels: usize) -> Vec<usize> {
+    let mut bands = vec![(0, layout.padded >> layout.levels)];
+    for level in (1..=layout.levels).rev() {
+        let start = layout.padded >> level;
+        bands.push((start, layout.padded >> (level - 1)));
+    }
+    let mut order = Vec::with_capacity(layout.padded * channels);
+    for (start, end) in bands {
+        for c in 0..channels {
+            order.extend((start..end).map(|k| c * layout.padded + k));
+        }
+    }
+    order
+}
+
+struct BoundedDecoder {
+    shape: ChannelShape,
+}
+
+impl SegmentDecoder for BoundedDecoder {
+    fn decode_segment(
+        &mut self,
+        _first_frame: usize,
+        frame_count: usize,
+        payload: &[u8],
+    ) -> Result<Vec<f32>> {
+        let mut reader = ByteReader::new(payload);
+        let steps = Steps::read(&mut reader, self.shape.slots)?;
+        let overflow = || Error::Corrupt { what: "bounded segment size overflows".into() };
+        let layout = segment_layout(frame_count).ok_or_else(overflow)?;
+        let count = layout.padded.checked_mul(self.shape.channels()).ok_or_else(overflow)?;
+        let rest = reader.raw(reader.remaining(), "bounded coefficients")?;
+        let coded = decode_coefficients(rest, count)?;
+        let mut quantised = vec![0; count];
+        for (&i, v) in coding_order(layout, self.shape.channels()).iter().zip(coded) {
+            quantised[i] = v;
+        }
+        self.shape.reconstruct(&quantised, &steps, layout)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::codec::stream::{decode_stream, encode_clip};
+    use crate::codec::Codec;
+    use crate::eval::compare;
+    use crate::parse::parse_bvh;
+
+    /// A hip–knee–ankle chain swinging through 300 frames at 120 fps, with a root walk.
+    fn swinging_leg() -> Clip {
+        let mut text = String::from(
+            "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n JOINT Knee\n {\n  OFFSET 0 -40 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  JOINT Ankle\n  {\n   OFFSET 0 -40 0\n   CHANNELS 3 Zrotation Xrotation Yrotation\n   End Site\n   {\n    OFFSET 0 0 10\n   }\n  }\n }\n}\nMOTION\nFrames: 300\nFrame Time: 0.008333\n",
+        );
+        for f in 0..300 {
+            let t = f as f64 / 120.0;
+            let w = |hz: f64, a: f64| a * (std::f64::consts::TAU * hz * t).sin();
+            let row = [
+                t * 100.0,
+                90.0 + w(2.0, 3.0),
+                0.0,
+                w(0.5, 170.0),
+                w(1.0, 20.0),
+                w(0.3, 5.0),
+                w(1.5, 60.0),
+                w(1.1, 8.0),
+                0.0,
+                w(2.5, 30.0),
+                0.0,
+                w(0.7, 10.0),
+            ];
+            text += &row.map(|v| format!("{v:.4}")).join(" ");
+            text.push('\n');
+        }
+        parse_bvh("leg.bvh", &text, 1.0).expect("fixture parses")
+    }
+
+    fn encoded(clip: &Clip, bound: f64) -> Vec<u8> {
+        let params = BoundedCodec.params(&[("bound_cm".into(), bound.to_string())]).unwrap();
+        encode_clip(clip, "bounded", &params, &Resources::default()).unwrap()
+    }
+
+    #[test]
+    fn no_joint_of_any_frame_leaves_the_bound_and_a_looser_bound_costs_less() {
+        let clip = swinging_leg();
+        let mut sizes = Vec::new();
+        for bound in [0.1, 0.5, 2.0] {
+            let bytes = encoded(&clip, bound);
+            let decoded = decode_stream("leg", &bytes, &Resources::default()).unwrap();
+            let errors = compare(&clip, &decoded).unwrap();
+            assert!(
+                errors.pos_err_max_cm <= bound,
+                "bound {bound}: worst {}",
+                errors.pos_err_max_cm
+            );
+            // The loop spends the bound, not a tenth of it.
+            assert!(
+                errors.pos_err_max_cm > bound / 4.0,
+                "bound {bound}: worst {}",
+                errors.pos_err_max_cm
+            );
+            sizes.push(bytes.len());
+        }
+        assert!(sizes[0] > sizes[1] && sizes[1] > sizes[2], "sizes {sizes:?}");
+    }
+
+    #[test]
+    fn segments_are_one_second_and_decode_alone() {
+        let clip = swinging_leg();
+        let params = BoundedCodec.params(&[]).unwrap();
+        let encoded = BoundedCodec.encode(&clip, &params, &Resources::default()).unwrap();
+        let lengths: Vec<u32> = encoded.segments.iter().map(|s| s.frame_count).collect();
+        assert_eq!(lengths, vec![120, 120, 60]);
+        let header = StreamHeader {
+            codec: "bounded".into(),
+            params: encoded.params.clone(),
+            frame_rate: 120.0,
+            frame_count: 300,
+            channel_count: 12,
+        };
+        // The last segment first, on a fresh decoder: no state from earlier segments.
+        let last = &encoded.segments[2];
+        let mut decoder =
+            BoundedCodec.decoder(&clip.skeleton, &header, &Resources::default()).unwrap();
+        let alone = decoder.decode_segment(240, 60, &last.payload).unwrap();
+        let full = decode_stream("leg", &encoded_stream(&clip), &Resources::default()).unwrap();
+        assert_eq!(alone, full.motion.data[240 * 12..].to_vec());
+    }
+
+    fn encoded_stream(clip: &Clip) -> Vec<u8> {
+        encode_clip(clip, "bounded", &BoundedCodec.params(&[]).unwrap(), &Resources::default())
+            .unwrap()
+    }
+
+    #[test]
+    fn damaged_payloads_are_refused_with_what_is_wrong() {
+        let clip = swinging_leg();
+        let params = BoundedCodec.params(&[]).unwrap();
+        let encoded = BoundedCodec.encode(&clip, &params, &Resources::default()).unwrap();
+        let header = StreamHeader {
+            codec: "bounded".into(),
+            params: encoded.params.clone(),
+            frame_rate: 120.0,
+            frame_count: 300,
+            channel_count: 12,
+        };
+        let mut decoder =
+            BoundedCodec.decoder(&clip.skeleton, &header, &Resources::default()).unwrap();
+        let payload = &encoded.segments[0].payload;
+        let mut message = |bytes: &[u8], frames: usize| decoder_error(&mut *decoder, bytes, frames);
+        assert!(message(&[], 120).contains("step exponent"));
+        assert!(message(&[0x80, 0, 0], 120).contains("out of range"));
+        assert!(message(&payload[..1], 120).contains("step offsets"));
+        assert!(message(&payload[..payload.len() / 2], 120).contains("truncated"));
+        assert!(message(payload, usize::MAX).contains("overflows"));
+        let future = StreamHeader { params: vec![LAYOUT_VERSION + 1], ..header };
+        assert!(BoundedCodec.decoder(&clip.skeleton, &future, &Resources::default()).is_err());
+    }
+
+    fn decoder_error(decoder: &mut dyn SegmentDecoder, payload: &[u8], frames: usize) -> String {
+        match decoder.decode_segment(0, frames, payload) {
+            Ok(_) => panic!("a damaged payload decoded"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn steps_round_trip_through_their_bytes() {
+        let steps = Steps { base: -37, offsets: vec![0, 15, 3, 7, 1] };
+        let mut bytes = Vec::new();
+        steps.write(&mut bytes);
+        assert_eq!(bytes.len(), 1 + 3);
+        assert_eq!(Steps::read(&mut ByteReader::new(&bytes), 5).unwrap(), steps);
+    }
+
+    #[test]
+    fn scales_follow_limb_reach() {
+        let clip = swinging_leg();
+        let scales = channel_scales(&clip.skeleton);
+        // Translations: 1 cm per cm. The hip turns the 80 cm leg (plus the 10 cm foot); the
+        // ankle only the 10 cm foot, so its angles may be eight times coarser.
+        assert_eq!(scales[0], 1.0);
+        let hip = scales[3];
+        let ankle = scales[9];
+        assert!((hip * (80.5f64).to_radians() - 1.0).abs() < 0.02, "hip {hip}");
+        assert!((ankle * 10f64.to_radians() - 1.0).abs() < 1e-9, "ankle {ankle}");
+    }
+}
