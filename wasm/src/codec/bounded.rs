@@ -17,8 +17,9 @@
 //!    `e` is the largest exponent with all offsets `o_j` = 0 whose decoded segment keeps every
 //!    joint of every frame within the bound (bracketed, then bisected); then, from the root
 //!    down, each joint's offset `o_j` is raised while the bound still holds — limbs far from
-//!    the segment's worst chain get coarser steps. Error adds up along the hierarchy, so
-//!    only checking the decoded positions makes the bound hold;
+//!    the segment's worst chain get coarser steps. Then each channel's lone ±1 coefficients
+//!    in the finest bands are dropped band by band where the bound still holds. Error adds
+//!    up along the hierarchy, so only checking the decoded positions makes the bound hold;
 //! 4. the quantised coefficients are run-length and context coded by [`crate::entropy`],
 //!    band by band ([`coding_order`]).
 //!
@@ -50,6 +51,10 @@ const EXPONENT_RANGE: (i32, i32) = (-64, 127);
 /// [`MAX_OFFSET`] (one nibble).
 const OFFSET_UNIT: i32 = 4;
 const MAX_OFFSET: u8 = 15;
+/// After the steps are chosen, the ±1 coefficients of each channel's finest this many
+/// detail bands are dropped, band by band, wherever the bound still holds (the cheapest
+/// rate–distortion choice: a lone ±1 costs a sign, a magnitude and a broken zero run).
+const DROPPED_LEVELS: usize = 3;
 /// Dead-zone rounding offset: a coefficient becomes nonzero from `(0.5 + DEAD_ZONE) · step`.
 const DEAD_ZONE: f64 = 0.1;
 /// Rotation channels of joints that move less than this (a finger, a toe tip) are scaled as
@@ -224,8 +229,12 @@ impl ChannelShape {
         }
         transform::inverse(&Cdf97, signal, layout.levels);
         let values = &mut signal[..layout.len];
-        if self.rotation[c] {
-            unwrap::wrap(values, 2.0 * self.half_turn, -self.half_turn)?;
+        // Only angles outside the file's range need the (slow) wrap; most are inside.
+        let range = -self.half_turn..self.half_turn;
+        if self.rotation[c] && values.iter().any(|v| !range.contains(v)) {
+            for v in values.iter_mut().filter(|v| !range.contains(*v)) {
+                unwrap::wrap(std::slice::from_mut(v), 2.0 * self.half_turn, -self.half_turn)?;
+            }
         }
         let channels = self.channels();
         for (f, &v) in values.iter().enumerate() {
@@ -490,11 +499,18 @@ impl<'a> SegmentEncoder<'a> {
                 }
             }
         }
+        for slot in 0..slots {
+            for c in self.shape.slot_channels[slot].clone() {
+                for level in 1..=DROPPED_LEVELS.min(self.layout.levels) {
+                    best.drop_ones(self, slot, c, level, limit_cm)?;
+                }
+            }
+        }
         let pass = (best.steps, best.quantised);
         let mut payload = Vec::new();
         pass.0.write(&mut payload);
-        let order = coding_order(self.layout, self.shape.channels());
-        let coded: Vec<i32> = order.iter().map(|&i| pass.1[i]).collect();
+        let coded: Vec<i32> =
+            coding_order(self.layout, self.shape.channels()).map(|i| pass.1[i]).collect();
         payload.extend_from_slice(&encode_coefficients(&coded));
         Ok(payload)
     }
@@ -540,14 +556,55 @@ impl Decoded {
     /// Raises the step offset of `slot` by one if every joint it moves stays within
     /// `limit_cm` in every frame; tells whether it did.
     fn coarsen(&mut self, encoder: &SegmentEncoder, slot: usize, limit_cm: f64) -> Result<bool> {
-        let shape = encoder.shape;
         let mut steps = self.steps.clone();
         steps.offsets[slot] += 1;
         let mut quantised = self.quantised.clone();
+        for c in encoder.shape.slot_channels[slot].clone() {
+            encoder.quantise_channel(c, &steps, &mut quantised);
+        }
+        self.adopt_if_within(encoder, slot, steps, quantised, limit_cm)
+    }
+
+    /// Zeroes the ±1 coefficients of channel `c` (of `slot`'s joint) in the detail band
+    /// `level` (1 = finest) if the bound still holds; tells whether it did.
+    fn drop_ones(
+        &mut self,
+        encoder: &SegmentEncoder,
+        slot: usize,
+        c: usize,
+        level: usize,
+        limit_cm: f64,
+    ) -> Result<bool> {
+        let padded = encoder.layout.padded;
+        let band = c * padded + (padded >> level)..c * padded + (padded >> (level - 1));
+        let mut quantised = self.quantised.clone();
+        let mut changed = false;
+        for q in &mut quantised[band] {
+            if q.abs() == 1 {
+                *q = 0;
+                changed = true;
+            }
+        }
+        if !changed {
+            return Ok(false);
+        }
+        self.adopt_if_within(encoder, slot, self.steps.clone(), quantised, limit_cm)
+    }
+
+    /// Takes `steps` and `quantised` (which differ from the current ones only in `slot`'s
+    /// channels) if every joint the slot moves stays within `limit_cm` in every frame.
+    fn adopt_if_within(
+        &mut self,
+        encoder: &SegmentEncoder,
+        slot: usize,
+        steps: Steps,
+        quantised: Vec<i32>,
+        limit_cm: f64,
+    ) -> Result<bool> {
+        let shape = encoder.shape;
         let mut samples = self.samples.clone();
         let mut signal = vec![0f64; encoder.layout.padded];
         for c in shape.slot_channels[slot].clone() {
-            encoder.quantise_channel(c, &steps, &mut quantised);
             shape.reconstruct_channel(
                 c,
                 &quantised,
@@ -615,19 +672,14 @@ fn segment_layout(len: usize) -> Option<SliceLayout> {
 /// The order coefficients are entropy coded in: band by band from the approximation to the
 /// finest detail, each band channel after channel, so the long zero runs of the fine bands
 /// of every channel follow each other. Values are indices into the channel-major layout.
-fn coding_order(layout: SliceLayout, channels: usize) -> Vec<usize> {
-    let mut bands = vec![(0, layout.padded >> layout.levels)];
-    for level in (1..=layout.levels).rev() {
-        let start = layout.padded >> level;
-        bands.push((start, layout.padded >> (level - 1)));
-    }
-    let mut order = Vec::with_capacity(layout.padded * channels);
-    for (start, end) in bands {
-        for c in 0..channels {
-            order.extend((start..end).map(|k| c * layout.padded + k));
-        }
-    }
-    order
+fn coding_order(layout: SliceLayout, channels: usize) -> impl Iterator<Item = usize> {
+    let padded = layout.padded;
+    let bands = std::iter::once(0..padded >> layout.levels).chain(
+        (1..=layout.levels).rev().map(move |level| (padded >> level)..(padded >> (level - 1))),
+    );
+    bands.flat_map(move |band| {
+        (0..channels).flat_map(move |c| band.clone().map(move |k| c * padded + k))
+    })
 }
 
 struct BoundedDecoder {
@@ -649,7 +701,7 @@ impl SegmentDecoder for BoundedDecoder {
         let rest = reader.raw(reader.remaining(), "bounded coefficients")?;
         let coded = decode_coefficients(rest, count)?;
         let mut quantised = vec![0; count];
-        for (&i, v) in coding_order(layout, self.shape.channels()).iter().zip(coded) {
+        for (i, v) in coding_order(layout, self.shape.channels()).zip(coded) {
             quantised[i] = v;
         }
         self.shape.reconstruct(&quantised, &steps, layout)
