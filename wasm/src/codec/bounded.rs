@@ -94,7 +94,8 @@ impl Codec for BoundedCodec {
         let bound_cm = params.number("bound_cm")?;
         let segment_frames =
             ((params.number("segment_seconds")? * clip.motion.frame_rate).round() as usize).max(1);
-        let shape = ChannelShape::new(&clip.skeleton)?;
+        let shape = ChannelShape::new(&clip.skeleton);
+        let tree = Hierarchy::new(&clip.skeleton)?;
         let full_turn = 2.0 * clip.skeleton.angle_unit.half_turn();
         let mut channels = Vec::with_capacity(clip.motion.channels);
         for (c, &rotation) in shape.rotation.iter().enumerate() {
@@ -113,7 +114,7 @@ impl Codec for BoundedCodec {
             let original =
                 &clip.motion.data[first * shape.channels()..(first + len) * shape.channels()];
             let slices: Vec<&[f64]> = channels.iter().map(|ch| &ch[first..first + len]).collect();
-            let payload = SegmentEncoder::new(&shape, &slices, original).encode(limit)?;
+            let payload = SegmentEncoder::new(&shape, &tree, &slices, original).encode(limit)?;
             segments.push(Segment { first_frame: first as u32, frame_count: len as u32, payload });
             first += len;
         }
@@ -136,7 +137,7 @@ impl Codec for BoundedCodec {
                 supported: LAYOUT_VERSION as u32,
             });
         }
-        Ok(Box::new(BoundedDecoder { shape: ChannelShape::new(skeleton)? }))
+        Ok(Box::new(BoundedDecoder { shape: ChannelShape::new(skeleton) }))
     }
 }
 
@@ -149,16 +150,12 @@ struct ChannelShape {
     slots: usize,
     /// The channels of each slot's joint (consecutive in a frame).
     slot_channels: Vec<std::ops::Range<usize>>,
-    hierarchy: Hierarchy,
     scales: Vec<f64>,
     half_turn: f64,
-    kinematics: Kinematics,
-    to_radians: f64,
-    unit_cm: f64,
 }
 
 impl ChannelShape {
-    fn new(skeleton: &Skeleton) -> Result<ChannelShape> {
+    fn new(skeleton: &Skeleton) -> ChannelShape {
         let channels = skeleton.channels();
         let mut slot = Vec::with_capacity(channels.len());
         let mut slot_channels: Vec<std::ops::Range<usize>> = Vec::new();
@@ -169,18 +166,14 @@ impl ChannelShape {
             }
             slot.push(slot_channels.len() - 1);
         }
-        Ok(ChannelShape {
+        ChannelShape {
             rotation: channels.iter().map(|c| c.kind.is_rotation()).collect(),
             slot,
             slots: slot_channels.len(),
             slot_channels,
-            hierarchy: Hierarchy::new(skeleton),
             scales: channel_scales(skeleton),
             half_turn: skeleton.angle_unit.half_turn(),
-            kinematics: Kinematics::new(skeleton)?,
-            to_radians: skeleton.angle_unit.to_radians(),
-            unit_cm: skeleton.unit_cm,
-        })
+        }
     }
 
     fn channels(&self) -> usize {
@@ -244,9 +237,13 @@ impl ChannelShape {
     }
 }
 
-/// The skeleton's tree as the closed loop walks it: which joints a joint's channels move,
-/// and each joint's world pose from its parent's, exactly as [`Kinematics::pose`] does it.
+/// The skeleton's tree as the encoder's closed loop walks it: which joints a joint's
+/// channels move, and each joint's world pose from its parent's, exactly as
+/// [`Kinematics::pose`] does it. The decoder needs none of it.
 struct Hierarchy {
+    kinematics: Kinematics,
+    to_radians: f64,
+    unit_cm: f64,
     parents: Vec<Option<usize>>,
     /// Per joint, itself and every joint below it, parents before children.
     subtrees: Vec<Vec<usize>>,
@@ -258,7 +255,7 @@ struct Hierarchy {
 }
 
 impl Hierarchy {
-    fn new(skeleton: &Skeleton) -> Hierarchy {
+    fn new(skeleton: &Skeleton) -> Result<Hierarchy> {
         let joints = &skeleton.joints;
         let starts = skeleton.channel_starts();
         let parents: Vec<Option<usize>> = joints.iter().map(|j| j.parent).collect();
@@ -296,13 +293,16 @@ impl Hierarchy {
             .filter(|(_, j)| !j.channels.is_empty())
             .map(|(i, _)| i)
             .collect();
-        Hierarchy {
+        Ok(Hierarchy {
+            kinematics: Kinematics::new(skeleton)?,
+            to_radians: skeleton.angle_unit.to_radians(),
+            unit_cm: skeleton.unit_cm,
             parents,
             subtrees,
             offsets: joints.iter().map(|j| j.offset).collect(),
             translations,
             slot_joint,
-        }
+        })
     }
 
     /// Joint `j`'s rest offset moved by its translation channels in `frame`.
@@ -379,6 +379,7 @@ impl Steps {
 /// One segment's transform and the closed-loop choice of its step.
 struct SegmentEncoder<'a> {
     shape: &'a ChannelShape,
+    tree: &'a Hierarchy,
     layout: SliceLayout,
     /// CDF 9/7 coefficients of every channel, channel after channel.
     coefficients: Vec<f64>,
@@ -387,7 +388,12 @@ struct SegmentEncoder<'a> {
 }
 
 impl<'a> SegmentEncoder<'a> {
-    fn new(shape: &'a ChannelShape, slices: &[&[f64]], original_samples: &[f32]) -> Self {
+    fn new(
+        shape: &'a ChannelShape,
+        tree: &'a Hierarchy,
+        slices: &[&[f64]],
+        original_samples: &[f32],
+    ) -> Self {
         let len = slices.first().map_or(0, |s| s.len());
         let layout = segment_layout(len).expect("a clip's segment length fits usize");
         let mut coefficients = Vec::with_capacity(layout.padded * slices.len());
@@ -398,9 +404,9 @@ impl<'a> SegmentEncoder<'a> {
         }
         let original = original_samples
             .chunks_exact(shape.channels().max(1))
-            .flat_map(|frame| shape.kinematics.pose(frame, shape.to_radians).positions)
+            .flat_map(|frame| tree.kinematics.pose(frame, tree.to_radians).positions)
             .collect();
-        SegmentEncoder { shape, layout, coefficients, original }
+        SegmentEncoder { shape, tree, layout, coefficients, original }
     }
 
     fn quantise(&self, steps: &Steps) -> Vec<i32> {
@@ -425,10 +431,10 @@ impl<'a> SegmentEncoder<'a> {
     fn within(&self, steps: &Steps, limit_cm: f64) -> Result<Option<Vec<i32>>> {
         let quantised = self.quantise(steps);
         let samples = self.shape.reconstruct(&quantised, steps, self.layout)?;
-        let joints = self.shape.kinematics.joint_count();
-        let limit = limit_cm / self.shape.unit_cm;
+        let joints = self.tree.kinematics.joint_count();
+        let limit = limit_cm / self.tree.unit_cm;
         for (f, frame) in samples.chunks_exact(self.shape.channels().max(1)).enumerate() {
-            let pose = self.shape.kinematics.pose(frame, self.shape.to_radians);
+            let pose = self.tree.kinematics.pose(frame, self.tree.to_radians);
             let original = &self.original[f * joints..(f + 1) * joints];
             for (p, o) in pose.positions.iter().zip(original) {
                 let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
@@ -530,9 +536,9 @@ struct Decoded {
 
 impl Decoded {
     fn new(encoder: &SegmentEncoder, steps: Steps, quantised: Vec<i32>) -> Result<Decoded> {
-        let shape = encoder.shape;
+        let (shape, tree) = (encoder.shape, encoder.tree);
         let samples = shape.reconstruct(&quantised, &steps, encoder.layout)?;
-        let joints = shape.kinematics.joint_count();
+        let joints = tree.kinematics.joint_count();
         let frames = encoder.layout.len;
         let (mut locals, mut vectors, mut world) = (
             Vec::with_capacity(frames * joints),
@@ -542,9 +548,9 @@ impl Decoded {
         for frame in samples.chunks_exact(shape.channels().max(1)) {
             let first = world.len();
             for j in 0..joints {
-                let local = shape.kinematics.local_rotation(j, frame, shape.to_radians);
-                let vector = shape.hierarchy.local_vector(j, frame);
-                let parent = shape.hierarchy.parents[j].map(|p| world[first + p]);
+                let local = tree.kinematics.local_rotation(j, frame, tree.to_radians);
+                let vector = tree.local_vector(j, frame);
+                let parent = tree.parents[j].map(|p| world[first + p]);
                 locals.push(local);
                 vectors.push(vector);
                 world.push(Hierarchy::world(parent, local, vector));
@@ -614,18 +620,19 @@ impl Decoded {
                 &mut samples,
             )?;
         }
-        let joint = shape.hierarchy.slot_joint[slot];
-        let subtree = &shape.hierarchy.subtrees[joint];
-        let joints = shape.kinematics.joint_count();
-        let limit = limit_cm / shape.unit_cm;
+        let tree = encoder.tree;
+        let joint = tree.slot_joint[slot];
+        let subtree = &tree.subtrees[joint];
+        let joints = tree.kinematics.joint_count();
+        let limit = limit_cm / tree.unit_cm;
         // New world poses of the subtree, frame after frame (subtree order).
         let mut moved = Vec::with_capacity(subtree.len() * encoder.layout.len);
         let mut scratch = vec![(Quat::IDENTITY, [0.0; 3]); joints];
         let mut joint_locals = Vec::with_capacity(encoder.layout.len);
         for (f, frame) in samples.chunks_exact(shape.channels().max(1)).enumerate() {
             let at = f * joints;
-            let local = shape.kinematics.local_rotation(joint, frame, shape.to_radians);
-            let vector = shape.hierarchy.local_vector(joint, frame);
+            let local = tree.kinematics.local_rotation(joint, frame, tree.to_radians);
+            let vector = tree.local_vector(joint, frame);
             joint_locals.push((local, vector));
             for &k in subtree {
                 let (local, vector) = if k == joint {
@@ -633,13 +640,16 @@ impl Decoded {
                 } else {
                     (self.locals[at + k], self.vectors[at + k])
                 };
-                let parent = shape.hierarchy.parents[k].map(|p| {
-                    if k == joint {
-                        self.world[at + p]
-                    } else {
-                        scratch[p]
-                    }
-                });
+                let parent =
+                    tree.parents[k].map(
+                        |p| {
+                            if k == joint {
+                                self.world[at + p]
+                            } else {
+                                scratch[p]
+                            }
+                        },
+                    );
                 scratch[k] = Hierarchy::world(parent, local, vector);
                 let d = sub(scratch[k].1, encoder.original[at + k]);
                 if length(d) > limit {
