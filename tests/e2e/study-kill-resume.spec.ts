@@ -6,8 +6,9 @@
  * database must hold every trial each participant answered before the cut (the resumed ones:
  * every trial), and not one twice.
  *
- * `KILL_RESUME_SESSIONS` sets the count (30 in the suite; `npm run soak` runs more); the
- * counts are written to test-results/kill-resume-summary.json.
+ * `KILL_RESUME_SESSIONS` sets the count; the counts are written to
+ * test-results/kill-resume-summary.json. The suite runs SUITE_SESSIONS (below), every kind of
+ * cut included; `npm run soak` runs the long version (120 sessions).
  */
 import { execFileSync } from 'node:child_process';
 import { mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
@@ -21,7 +22,14 @@ import { startReceiver, twoAfcAnswerer, type Receiver } from './deploy-helpers.t
 import { answerTrial, waitForTrial, type Automated } from './study-helpers.ts';
 import config from '../playwright.config.ts';
 
-const SESSIONS = Number(process.env.KILL_RESUME_SESSIONS ?? 30);
+/**
+ * The suite's count. plans(7): tabs closed after 4 and 2 trials and left for good, and after 5
+ * during the receiver outage (resumed when it is over); a renderer crashed after 2 (resumed); a
+ * browser killed after 11 during the outage and one after 8, both resumed to the end; and the
+ * receiver killed under a participant who answers on and finishes once it is back.
+ */
+const SUITE_SESSIONS = 7;
+const SESSIONS = Number(process.env.KILL_RESUME_SESSIONS ?? SUITE_SESSIONS);
 const LAUNCH = config.use!.launchOptions!;
 
 type Cut = 'close-tab' | 'crash-renderer' | 'kill-browser' | 'none';

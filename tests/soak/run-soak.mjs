@@ -1,6 +1,6 @@
 #!/usr/bin/env node
 // `npm run soak [-- SESSIONS]`: the long run of the kill/resume/receiver-outage test
-// (tests/e2e/study-kill-resume.spec.ts; the suite runs 30 sessions), default 120 sessions,
+// (tests/e2e/study-kill-resume.spec.ts; the suite runs 7 sessions), default 120 sessions,
 // then prints its counts from test-results/kill-resume-summary.json.
 import { spawnSync } from 'node:child_process';
 import { existsSync, readFileSync, rmSync } from 'node:fs';
