@@ -87,6 +87,17 @@ pub(crate) fn lift(target: &mut [f64], source: &[f64], taps: &[(isize, f64)]) {
     if source.is_empty() {
         return;
     }
+    // Most steps lift with two taps: the same sum without the generic loop over taps,
+    // three times faster and bit-identical (std's float sum starts from −0.0, so it is a + b).
+    if let [(o0, w0), (o1, w1)] = *taps {
+        let last = source.len() as isize - 1;
+        for (i, t) in target.iter_mut().enumerate() {
+            let j0 = (i as isize + o0).clamp(0, last) as usize;
+            let j1 = (i as isize + o1).clamp(0, last) as usize;
+            *t += w0 * source[j0] + w1 * source[j1];
+        }
+        return;
+    }
     for (i, t) in target.iter_mut().enumerate() {
         let sum: f64 = taps
             .iter()
