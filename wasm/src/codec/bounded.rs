@@ -31,13 +31,16 @@
 
 use super::params::{ParamKind, ParamSpec, Params};
 use super::slice_layout::SliceLayout;
-use super::{Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources, SegmentDecoder};
-use crate::bitstream::bytes::{ByteReader, ByteWriter};
+use super::{
+    check_layout_version, Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources,
+    SegmentDecoder,
+};
+use crate::bitstream::bytes::ByteReader;
 use crate::bitstream::container::{Segment, StreamHeader};
 use crate::entropy::{decode_coefficients, encode_coefficients};
 use crate::error::{Error, Result};
 use crate::model::rotation::{add, length, sub};
-use crate::model::{ChannelKind, Clip, Kinematics, Quat, Skeleton};
+use crate::model::{Clip, Kinematics, Quat, Skeleton};
 use crate::transform::{self, unwrap, Cdf97};
 
 /// Version of this codec's parameter blob and segment layout.
@@ -96,31 +99,23 @@ impl Codec for BoundedCodec {
             ((params.number("segment_seconds")? * clip.motion.frame_rate).round() as usize).max(1);
         let shape = ChannelShape::new(&clip.skeleton);
         let tree = Hierarchy::new(&clip.skeleton)?;
-        let full_turn = 2.0 * clip.skeleton.angle_unit.half_turn();
-        let mut channels = Vec::with_capacity(clip.motion.channels);
-        for (c, &rotation) in shape.rotation.iter().enumerate() {
-            let mut values = clip.motion.channel(c);
-            if rotation {
-                unwrap::unwrap(&mut values, full_turn)?;
-            }
-            channels.push(values);
-        }
+        let channels = unwrap::unwrapped_channels(clip)?;
         let limit = bound_cm * (1.0 - BOUND_MARGIN);
-        let frames = clip.motion.frame_count();
-        let mut segments = Vec::new();
-        let mut first = 0;
-        while first < frames {
-            let len = segment_frames.min(frames - first);
-            let original =
-                &clip.motion.data[first * shape.channels()..(first + len) * shape.channels()];
-            let slices: Vec<&[f64]> = channels.iter().map(|ch| &ch[first..first + len]).collect();
-            let payload = SegmentEncoder::new(&shape, &tree, &slices, original).encode(limit)?;
-            segments.push(Segment { first_frame: first as u32, frame_count: len as u32, payload });
-            first += len;
-        }
-        let mut blob = ByteWriter::new();
-        blob.u8(LAYOUT_VERSION);
-        Ok(Encoded { params: blob.into_bytes(), segments })
+        let (frames, width) = (clip.motion.frame_count(), shape.channels());
+        let segments = (0..frames)
+            .step_by(segment_frames)
+            .map(|first| {
+                let len = segment_frames.min(frames - first);
+                let original = &clip.motion.data[first * width..(first + len) * width];
+                let slices: Vec<&[f64]> =
+                    channels.iter().map(|ch| &ch[first..first + len]).collect();
+                let payload =
+                    SegmentEncoder::new(&shape, &tree, &slices, original).encode(limit)?;
+                Ok(Segment { first_frame: first as u32, frame_count: len as u32, payload })
+            })
+            .collect::<Result<_>>()?;
+        // The blob is the layout version alone (module docs).
+        Ok(Encoded { params: vec![LAYOUT_VERSION], segments })
     }
 
     fn decoder(
@@ -129,14 +124,7 @@ impl Codec for BoundedCodec {
         header: &StreamHeader,
         _resources: &Resources,
     ) -> Result<Box<dyn SegmentDecoder>> {
-        let mut reader = ByteReader::new(&header.params);
-        let version = reader.u8("bounded layout version")?;
-        if version != LAYOUT_VERSION {
-            return Err(Error::FutureVersion {
-                found: version as u32,
-                supported: LAYOUT_VERSION as u32,
-            });
-        }
+        check_layout_version(&header.params, "bounded", LAYOUT_VERSION)?;
         Ok(Box::new(BoundedDecoder { shape: ChannelShape::new(skeleton) }))
     }
 }
@@ -247,9 +235,6 @@ struct Hierarchy {
     parents: Vec<Option<usize>>,
     /// Per joint, itself and every joint below it, parents before children.
     subtrees: Vec<Vec<usize>>,
-    offsets: Vec<[f64; 3]>,
-    /// Per joint, its translation channels: (index in the frame, axis index).
-    translations: Vec<Vec<(usize, usize)>>,
     /// The joint of each slot.
     slot_joint: Vec<usize>,
 }
@@ -257,7 +242,6 @@ struct Hierarchy {
 impl Hierarchy {
     fn new(skeleton: &Skeleton) -> Result<Hierarchy> {
         let joints = &skeleton.joints;
-        let starts = skeleton.channel_starts();
         let parents: Vec<Option<usize>> = joints.iter().map(|j| j.parent).collect();
         let below = |k: usize, j: usize| {
             let mut at = Some(k);
@@ -272,21 +256,6 @@ impl Hierarchy {
         let subtrees = (0..joints.len())
             .map(|j| (j..joints.len()).filter(|&k| below(k, j)).collect())
             .collect();
-        let translations = joints
-            .iter()
-            .enumerate()
-            .map(|(j, joint)| {
-                joint
-                    .channels
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(i, c)| match c {
-                        ChannelKind::Translation(a) => Some((starts[j] + i, a.index())),
-                        ChannelKind::Rotation(_) => None,
-                    })
-                    .collect()
-            })
-            .collect();
         let slot_joint = joints
             .iter()
             .enumerate()
@@ -299,19 +268,8 @@ impl Hierarchy {
             unit_cm: skeleton.unit_cm,
             parents,
             subtrees,
-            offsets: joints.iter().map(|j| j.offset).collect(),
-            translations,
             slot_joint,
         })
-    }
-
-    /// Joint `j`'s rest offset moved by its translation channels in `frame`.
-    fn local_vector(&self, j: usize, frame: &[f32]) -> [f64; 3] {
-        let mut local = self.offsets[j];
-        for &(channel, axis) in &self.translations[j] {
-            local[axis] += frame[channel] as f64;
-        }
-        local
     }
 
     /// World rotation and position of a joint from its local rotation and vector and its
@@ -549,7 +507,7 @@ impl Decoded {
             let first = world.len();
             for j in 0..joints {
                 let local = tree.kinematics.local_rotation(j, frame, tree.to_radians);
-                let vector = tree.local_vector(j, frame);
+                let vector = tree.kinematics.local_translation(j, frame);
                 let parent = tree.parents[j].map(|p| world[first + p]);
                 locals.push(local);
                 vectors.push(vector);
@@ -632,7 +590,7 @@ impl Decoded {
         for (f, frame) in samples.chunks_exact(shape.channels().max(1)).enumerate() {
             let at = f * joints;
             let local = tree.kinematics.local_rotation(joint, frame, tree.to_radians);
-            let vector = tree.local_vector(joint, frame);
+            let vector = tree.kinematics.local_translation(joint, frame);
             joint_locals.push((local, vector));
             for &k in subtree {
                 let (local, vector) = if k == joint {
@@ -786,17 +744,9 @@ mod tests {
     #[test]
     fn segments_are_one_second_and_decode_alone() {
         let clip = swinging_leg();
-        let params = BoundedCodec.params(&[]).unwrap();
-        let encoded = BoundedCodec.encode(&clip, &params, &Resources::default()).unwrap();
+        let (encoded, header) = encoded_with_header(&clip);
         let lengths: Vec<u32> = encoded.segments.iter().map(|s| s.frame_count).collect();
         assert_eq!(lengths, vec![120, 120, 60]);
-        let header = StreamHeader {
-            codec: "bounded".into(),
-            params: encoded.params.clone(),
-            frame_rate: 120.0,
-            frame_count: 300,
-            channel_count: 12,
-        };
         // The last segment first, on a fresh decoder: no state from earlier segments.
         let last = &encoded.segments[2];
         let mut decoder =
@@ -804,6 +754,20 @@ mod tests {
         let alone = decoder.decode_segment(240, 60, &last.payload).unwrap();
         let full = decode_stream("leg", &encoded_stream(&clip), &Resources::default()).unwrap();
         assert_eq!(alone, full.motion.data[240 * 12..].to_vec());
+    }
+
+    /// The fixture's segments at the defaults and the header a stream of them has.
+    fn encoded_with_header(clip: &Clip) -> (Encoded, StreamHeader) {
+        let params = BoundedCodec.params(&[]).unwrap();
+        let encoded = BoundedCodec.encode(clip, &params, &Resources::default()).unwrap();
+        let header = StreamHeader {
+            codec: "bounded".into(),
+            params: encoded.params.clone(),
+            frame_rate: 120.0,
+            frame_count: 300,
+            channel_count: 12,
+        };
+        (encoded, header)
     }
 
     fn encoded_stream(clip: &Clip) -> Vec<u8> {
@@ -814,15 +778,7 @@ mod tests {
     #[test]
     fn damaged_payloads_are_refused_with_what_is_wrong() {
         let clip = swinging_leg();
-        let params = BoundedCodec.params(&[]).unwrap();
-        let encoded = BoundedCodec.encode(&clip, &params, &Resources::default()).unwrap();
-        let header = StreamHeader {
-            codec: "bounded".into(),
-            params: encoded.params.clone(),
-            frame_rate: 120.0,
-            frame_count: 300,
-            channel_count: 12,
-        };
+        let (encoded, header) = encoded_with_header(&clip);
         let mut decoder =
             BoundedCodec.decoder(&clip.skeleton, &header, &Resources::default()).unwrap();
         let payload = &encoded.segments[0].payload;

@@ -118,6 +118,17 @@ pub trait Codec: Sync {
     }
 }
 
+/// Checks the layout version a codec writes as the first byte of its parameter blob: a
+/// newer one is [`Error::FutureVersion`].
+pub(crate) fn check_layout_version(params: &[u8], codec: &str, supported: u8) -> Result<()> {
+    let version =
+        crate::bitstream::bytes::ByteReader::new(params).u8(&format!("{codec} layout version"))?;
+    if version != supported {
+        return Err(Error::FutureVersion { found: version as u32, supported: supported as u32 });
+    }
+    Ok(())
+}
+
 /// Every registered codec, in the order UIs list them.
 pub fn registry() -> [&'static dyn Codec; 5] {
     [

@@ -26,7 +26,10 @@
 use super::importance::{ChannelImportance, LengthMeasure};
 use super::params::{ParamKind, ParamSpec, Params};
 use super::slice_layout::SliceLayout;
-use super::{Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources, SegmentDecoder};
+use super::{
+    check_layout_version, Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources,
+    SegmentDecoder,
+};
 use crate::bitstream::bytes::{ByteReader, ByteWriter};
 use crate::bitstream::container::{Segment, StreamHeader};
 use crate::entropy::{decode_coefficients, encode_coefficients};
@@ -112,16 +115,7 @@ impl Codec for WaveletCodec {
         let settings = Settings::from_params(params)?;
         let motion = &clip.motion;
         let importance = ChannelImportance::new(&clip.skeleton, settings.length);
-        let full_turn = 2.0 * clip.skeleton.angle_unit.half_turn();
-        let kinds = clip.skeleton.channels();
-        let mut channels = Vec::with_capacity(motion.channels);
-        for (c, channel) in kinds.iter().enumerate() {
-            let mut values = motion.channel(c);
-            if channel.kind.is_rotation() {
-                unwrap::unwrap(&mut values, full_turn)?;
-            }
-            channels.push(values);
-        }
+        let channels = unwrap::unwrapped_channels(clip)?;
 
         let mut segments = Vec::new();
         let frames = motion.frame_count();
@@ -145,14 +139,7 @@ impl Codec for WaveletCodec {
         header: &StreamHeader,
         _resources: &Resources,
     ) -> Result<Box<dyn SegmentDecoder>> {
-        let mut reader = ByteReader::new(&header.params);
-        let version = reader.u8("wavelet layout version")?;
-        if version != LAYOUT_VERSION {
-            return Err(Error::FutureVersion {
-                found: version as u32,
-                supported: LAYOUT_VERSION as u32,
-            });
-        }
+        check_layout_version(&header.params, "wavelet", LAYOUT_VERSION)?;
         let rotation: Vec<bool> =
             skeleton.channels().iter().map(|c| c.kind.is_rotation()).collect();
         Ok(Box::new(WaveletDecoder { rotation, half_turn: skeleton.angle_unit.half_turn() }))

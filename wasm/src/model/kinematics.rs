@@ -107,6 +107,17 @@ impl Kinematics {
         plan.axis.compose(m).compose(plan.axis_inv)
     }
 
+    /// Position of joint `j` in its parent's frame: its rest offset moved by its translation
+    /// channels (file length units).
+    pub fn local_translation(&self, j: usize, frame: &[f32]) -> [f64; 3] {
+        let plan = &self.joints[j];
+        let mut local = plan.offset;
+        for &(channel, axis) in &plan.translations {
+            local[axis] += frame[channel] as f64;
+        }
+        local
+    }
+
     /// World pose for one frame of channel values (`frame.len()` must equal the channel count).
     pub fn pose(&self, frame: &[f32], to_radians: f64) -> Pose {
         debug_assert_eq!(frame.len(), self.channels);
@@ -114,10 +125,7 @@ impl Kinematics {
         let mut positions = Vec::with_capacity(n);
         let mut rotations = Vec::with_capacity(n);
         for (j, plan) in self.joints.iter().enumerate() {
-            let mut local = plan.offset;
-            for &(channel, axis) in &plan.translations {
-                local[axis] += frame[channel] as f64;
-            }
+            let local = self.local_translation(j, frame);
             let rotation = self.local_rotation(j, frame, to_radians);
             match plan.parent {
                 Some(p) => {

@@ -10,6 +10,22 @@
 //! format or a viewer wants the original range.
 
 use crate::error::{Error, Result};
+use crate::model::Clip;
+
+/// Every channel of `clip` over all frames, rotation channels unwrapped: what the transform
+/// codecs cut into slices.
+pub fn unwrapped_channels(clip: &Clip) -> Result<Vec<Vec<f64>>> {
+    let full_turn = 2.0 * clip.skeleton.angle_unit.half_turn();
+    let mut channels = Vec::with_capacity(clip.motion.channels);
+    for (c, channel) in clip.skeleton.channels().iter().enumerate() {
+        let mut values = clip.motion.channel(c);
+        if channel.kind.is_rotation() {
+            unwrap(&mut values, full_turn)?;
+        }
+        channels.push(values);
+    }
+    Ok(channels)
+}
 
 /// Angles in degrees turn once every 360.
 pub const DEGREES: f64 = 360.0;

@@ -90,15 +90,7 @@ impl Codec for SpihtCodec {
         let target = rate_target(params)?;
         let skeleton = &clip.skeleton;
         let motion = &clip.motion;
-        let full_turn = 2.0 * skeleton.angle_unit.half_turn();
-        let mut channels = Vec::with_capacity(motion.channels);
-        for (c, channel) in skeleton.channels().iter().enumerate() {
-            let mut values = motion.channel(c);
-            if channel.kind.is_rotation() {
-                unwrap::unwrap(&mut values, full_turn)?;
-            }
-            channels.push(values);
-        }
+        let channels = unwrap::unwrapped_channels(clip)?;
         let frames = motion.frame_count();
         let spans = segment_spans(frames, layout.window);
         let blob = layout.to_bytes();
