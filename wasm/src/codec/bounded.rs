@@ -212,7 +212,7 @@ impl ChannelShape {
         let values = &mut signal[..layout.len];
         // Only angles outside the file's range need the (slow) wrap; most are inside.
         let range = -self.half_turn..self.half_turn;
-        if self.rotation[c] && values.iter().any(|v| !range.contains(v)) {
+        if self.rotation[c] {
             for v in values.iter_mut().filter(|v| !range.contains(*v)) {
                 unwrap::wrap(std::slice::from_mut(v), 2.0 * self.half_turn, -self.half_turn)?;
             }
@@ -241,6 +241,8 @@ struct Hierarchy {
 
 impl Hierarchy {
     fn new(skeleton: &Skeleton) -> Result<Hierarchy> {
+        // First: it refuses a joint listed before its parent, so the walk up below ends.
+        let kinematics = Kinematics::new(skeleton)?;
         let joints = &skeleton.joints;
         let parents: Vec<Option<usize>> = joints.iter().map(|j| j.parent).collect();
         let below = |k: usize, j: usize| {
@@ -263,7 +265,7 @@ impl Hierarchy {
             .map(|(i, _)| i)
             .collect();
         Ok(Hierarchy {
-            kinematics: Kinematics::new(skeleton)?,
+            kinematics,
             to_radians: skeleton.angle_unit.to_radians(),
             unit_cm: skeleton.unit_cm,
             parents,
@@ -394,11 +396,8 @@ impl<'a> SegmentEncoder<'a> {
         for (f, frame) in samples.chunks_exact(self.shape.channels().max(1)).enumerate() {
             let pose = self.tree.kinematics.pose(frame, self.tree.to_radians);
             let original = &self.original[f * joints..(f + 1) * joints];
-            for (p, o) in pose.positions.iter().zip(original) {
-                let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
-                if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() > limit {
-                    return Ok(None);
-                }
+            if pose.positions.iter().zip(original).any(|(&p, &o)| length(sub(p, o)) > limit) {
+                return Ok(None);
             }
         }
         Ok(Some(quantised))
@@ -407,7 +406,8 @@ impl<'a> SegmentEncoder<'a> {
     /// The payload with the coarsest steps found that keep the bound: the largest common
     /// exponent (bracketed from the bound itself in octave jumps, then bisected), then each
     /// joint's offset raised while the bound still holds, root first (measured better than
-    /// leaves first, `bounded.md`). Only steps that passed are written.
+    /// leaves first, `bounded.md`), then the lone ±1 coefficients of the finest bands dropped
+    /// where it still holds. Only what passed is written.
     fn encode(&self, limit_cm: f64) -> Result<Vec<u8>> {
         let (min, max) = EXPONENT_RANGE;
         let slots = self.shape.slots;
