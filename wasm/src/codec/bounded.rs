@@ -175,25 +175,38 @@ impl ChannelShape {
     }
 
     /// Decoded samples (`frame_count × channels`, row-major) of quantised coefficients coded
-    /// with `steps`: the decoder's output, and what the encoder verifies.
+    /// with `steps`: the decoder's output, and what the encoder verifies. Every channel is
+    /// transformed at once, frame-major, which gives each channel exactly the bits
+    /// [`Self::reconstruct_channel`] gives it ([`transform::inverse_lanes`]).
     fn reconstruct(
         &self,
         quantised: &[i32],
         steps: &Steps,
         layout: SliceLayout,
     ) -> Result<Vec<f32>> {
-        let frame_count = layout.len;
         let channels = self.channels();
-        let mut samples = vec![0f32; frame_count * channels];
-        let mut signal = vec![0f64; layout.padded];
-        for c in 0..channels {
-            self.reconstruct_channel(c, quantised, steps, layout, &mut signal, &mut samples)?;
+        if channels == 0 {
+            return Ok(Vec::new());
+        }
+        let mut rows = vec![0f64; layout.padded * channels];
+        for (c, coefficients) in quantised.chunks_exact(layout.padded).enumerate() {
+            let delta = self.delta(steps, c);
+            for (k, &q) in coefficients.iter().enumerate() {
+                rows[k * channels + c] = q as f64 * delta;
+            }
+        }
+        transform::inverse_lanes(&Cdf97, &mut rows, channels, layout.levels);
+        let mut samples = Vec::with_capacity(layout.len * channels);
+        for row in rows[..layout.len * channels].chunks_exact(channels) {
+            for (c, &v) in row.iter().enumerate() {
+                samples.push(self.sample(c, v)?);
+            }
         }
         Ok(samples)
     }
 
     /// Channel `c` of [`Self::reconstruct`], written into `samples` (`signal` is scratch of
-    /// `layout.padded` values).
+    /// `layout.padded` values): what the encoder re-decodes when it changes one joint.
     fn reconstruct_channel(
         &self,
         c: usize,
@@ -209,19 +222,21 @@ impl ChannelShape {
             *v = q as f64 * delta;
         }
         transform::inverse(&Cdf97, signal, layout.levels);
-        let values = &mut signal[..layout.len];
-        // Only angles outside the file's range need the (slow) wrap; most are inside.
-        let range = -self.half_turn..self.half_turn;
-        if self.rotation[c] {
-            for v in values.iter_mut().filter(|v| !range.contains(*v)) {
-                unwrap::wrap(std::slice::from_mut(v), 2.0 * self.half_turn, -self.half_turn)?;
-            }
-        }
         let channels = self.channels();
-        for (f, &v) in values.iter().enumerate() {
-            samples[f * channels + c] = v as f32;
+        for (f, &v) in signal[..layout.len].iter().enumerate() {
+            samples[f * channels + c] = self.sample(c, v)?;
         }
         Ok(())
+    }
+
+    /// A decoded value of channel `c` as the clip stores it: angles outside the file's range
+    /// wrapped back into it (the wrap is slow, and most angles are inside).
+    #[inline]
+    fn sample(&self, c: usize, mut v: f64) -> Result<f32> {
+        if self.rotation[c] && !(-self.half_turn..self.half_turn).contains(&v) {
+            unwrap::wrap(std::slice::from_mut(&mut v), 2.0 * self.half_turn, -self.half_turn)?;
+        }
+        Ok(v as f32)
     }
 }
 

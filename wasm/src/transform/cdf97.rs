@@ -21,22 +21,22 @@ const K: f64 = 1.230_174_104_914_001;
 pub struct Cdf97;
 
 impl Wavelet for Cdf97 {
-    fn forward_step(&self, approx: &mut [f64], detail: &mut [f64]) {
-        lift(detail, approx, &[(0, ALPHA), (1, ALPHA)]);
-        lift(approx, detail, &[(-1, BETA), (0, BETA)]);
-        lift(detail, approx, &[(0, GAMMA), (1, GAMMA)]);
-        lift(approx, detail, &[(-1, DELTA), (0, DELTA)]);
+    fn forward_step(&self, approx: &mut [f64], detail: &mut [f64], lanes: usize) {
+        lift(detail, approx, lanes, &[(0, ALPHA), (1, ALPHA)]);
+        lift(approx, detail, lanes, &[(-1, BETA), (0, BETA)]);
+        lift(detail, approx, lanes, &[(0, GAMMA), (1, GAMMA)]);
+        lift(approx, detail, lanes, &[(-1, DELTA), (0, DELTA)]);
         scale(approx, SQRT_2 / K);
         scale(detail, K / SQRT_2);
     }
 
-    fn inverse_step(&self, approx: &mut [f64], detail: &mut [f64]) {
+    fn inverse_step(&self, approx: &mut [f64], detail: &mut [f64], lanes: usize) {
         scale(approx, K / SQRT_2);
         scale(detail, SQRT_2 / K);
-        lift(approx, detail, &[(-1, -DELTA), (0, -DELTA)]);
-        lift(detail, approx, &[(0, -GAMMA), (1, -GAMMA)]);
-        lift(approx, detail, &[(-1, -BETA), (0, -BETA)]);
-        lift(detail, approx, &[(0, -ALPHA), (1, -ALPHA)]);
+        lift(approx, detail, lanes, &[(-1, -DELTA), (0, -DELTA)]);
+        lift(detail, approx, lanes, &[(0, -GAMMA), (1, -GAMMA)]);
+        lift(approx, detail, lanes, &[(-1, -BETA), (0, -BETA)]);
+        lift(detail, approx, lanes, &[(0, -ALPHA), (1, -ALPHA)]);
     }
 }
 

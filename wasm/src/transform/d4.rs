@@ -17,20 +17,20 @@ const SQRT_3: f64 = 1.732_050_807_568_877_2;
 pub struct D4;
 
 impl Wavelet for D4 {
-    fn forward_step(&self, approx: &mut [f64], detail: &mut [f64]) {
-        lift(approx, detail, &[(0, SQRT_3)]);
-        lift(detail, approx, &[(0, -SQRT_3 / 4.0), (-1, -(SQRT_3 - 2.0) / 4.0)]);
-        lift(approx, detail, &[(1, -1.0)]);
+    fn forward_step(&self, approx: &mut [f64], detail: &mut [f64], lanes: usize) {
+        lift(approx, detail, lanes, &[(0, SQRT_3)]);
+        lift(detail, approx, lanes, &[(0, -SQRT_3 / 4.0), (-1, -(SQRT_3 - 2.0) / 4.0)]);
+        lift(approx, detail, lanes, &[(1, -1.0)]);
         scale(approx, (SQRT_3 - 1.0) / SQRT_2);
         scale(detail, (SQRT_3 + 1.0) / SQRT_2);
     }
 
-    fn inverse_step(&self, approx: &mut [f64], detail: &mut [f64]) {
+    fn inverse_step(&self, approx: &mut [f64], detail: &mut [f64], lanes: usize) {
         scale(approx, SQRT_2 / (SQRT_3 - 1.0));
         scale(detail, SQRT_2 / (SQRT_3 + 1.0));
-        lift(approx, detail, &[(1, 1.0)]);
-        lift(detail, approx, &[(0, SQRT_3 / 4.0), (-1, (SQRT_3 - 2.0) / 4.0)]);
-        lift(approx, detail, &[(0, -SQRT_3)]);
+        lift(approx, detail, lanes, &[(1, 1.0)]);
+        lift(detail, approx, lanes, &[(0, SQRT_3 / 4.0), (-1, (SQRT_3 - 2.0) / 4.0)]);
+        lift(approx, detail, lanes, &[(0, -SQRT_3)]);
     }
 }
 

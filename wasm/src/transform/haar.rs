@@ -13,20 +13,20 @@ use std::f64::consts::SQRT_2;
 pub struct Haar;
 
 impl Wavelet for Haar {
-    fn forward_step(&self, approx: &mut [f64], detail: &mut [f64]) {
+    fn forward_step(&self, approx: &mut [f64], detail: &mut [f64], lanes: usize) {
         let pairs = detail.len().min(approx.len());
-        lift(detail, approx, &[(0, -1.0)]);
-        lift(&mut approx[..pairs], detail, &[(0, 0.5)]);
+        lift(detail, approx, lanes, &[(0, -1.0)]);
+        lift(&mut approx[..pairs], detail, lanes, &[(0, 0.5)]);
         scale(approx, SQRT_2);
         scale(detail, 1.0 / SQRT_2);
     }
 
-    fn inverse_step(&self, approx: &mut [f64], detail: &mut [f64]) {
+    fn inverse_step(&self, approx: &mut [f64], detail: &mut [f64], lanes: usize) {
         let pairs = detail.len().min(approx.len());
         scale(approx, 1.0 / SQRT_2);
         scale(detail, SQRT_2);
-        lift(&mut approx[..pairs], detail, &[(0, -0.5)]);
-        lift(detail, approx, &[(0, 1.0)]);
+        lift(&mut approx[..pairs], detail, lanes, &[(0, -0.5)]);
+        lift(detail, approx, lanes, &[(0, 1.0)]);
     }
 }
 

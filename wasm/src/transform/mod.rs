@@ -1,7 +1,9 @@
-//! Signal transforms applied to one channel at a time: wavelets and angle unwrapping.
+//! Signal transforms of channels (one at a time, or many at once as interleaved lanes):
+//! wavelets and angle unwrapping.
 //!
 //! - [`wavelet`]: the [`Wavelet`] lifting trait and the one multi-level driver
-//!   ([`forward`], [`inverse`], [`max_levels`]) shared by every filter.
+//!   ([`forward`], [`inverse`], their many-lane forms [`forward_lanes`] and
+//!   [`inverse_lanes`], [`max_levels`]) shared by every filter.
 //! - [`haar`], [`d4`], [`cdf97`]: the three filters the thesis and its baselines use.
 //! - [`unwrap`]: removes ±360° jumps from Euler-angle channels before they are transformed.
 
@@ -14,4 +16,4 @@ pub mod wavelet;
 pub use cdf97::Cdf97;
 pub use d4::D4;
 pub use haar::Haar;
-pub use wavelet::{forward, inverse, max_levels, Wavelet};
+pub use wavelet::{forward, forward_lanes, inverse, inverse_lanes, max_levels, Wavelet};

@@ -24,14 +24,17 @@
 
 /// One level of a lifting wavelet.
 ///
-/// `approx` holds the even samples and `detail` the odd ones (`approx.len()` is
-/// `detail.len()` or one more, and `detail` is never empty); each method transforms them in
-/// place. `inverse_step` must undo `forward_step` exactly (up to rounding).
+/// `approx` holds the even samples and `detail` the odd ones as rows of `lanes` values: lane
+/// `l` of every row is one signal, and every lane is transformed on its own with exactly the
+/// arithmetic of `lanes` = 1 (so a codec may transform all channels of a segment at once,
+/// frame-major, and get the same bits as channel by channel). `approx` has as many rows as
+/// `detail` or one more, and `detail` is never empty; each method transforms them in place.
+/// `inverse_step` must undo `forward_step` exactly (up to rounding).
 pub trait Wavelet {
     /// Analysis: even/odd samples → approximation/detail coefficients.
-    fn forward_step(&self, approx: &mut [f64], detail: &mut [f64]);
+    fn forward_step(&self, approx: &mut [f64], detail: &mut [f64], lanes: usize);
     /// Synthesis: approximation/detail coefficients → even/odd samples.
-    fn inverse_step(&self, approx: &mut [f64], detail: &mut [f64]);
+    fn inverse_step(&self, approx: &mut [f64], detail: &mut [f64], lanes: usize);
 }
 
 /// The number of levels a signal of `len` samples supports: steps are repeated while the
@@ -50,63 +53,99 @@ pub fn max_levels(len: usize) -> usize {
 /// `levels` above [`max_levels`] is clamped to it, so encoder and decoder that pass the same
 /// length and `levels` always agree.
 pub fn forward<W: Wavelet + ?Sized>(wavelet: &W, signal: &mut [f64], levels: usize) {
-    let mut scratch = vec![0.0; signal.len()];
-    for n in level_lengths(signal.len(), levels) {
-        let (head, _) = signal.split_at_mut(n);
-        deinterleave(head, &mut scratch[..n]);
-        let (approx, detail) = scratch[..n].split_at_mut(n.div_ceil(2));
-        wavelet.forward_step(approx, detail);
-        head.copy_from_slice(&scratch[..n]);
-    }
+    forward_lanes(wavelet, signal, 1, levels);
 }
 
 /// Inverse of [`forward`] with the same `levels`.
 pub fn inverse<W: Wavelet + ?Sized>(wavelet: &W, coefficients: &mut [f64], levels: usize) {
+    inverse_lanes(wavelet, coefficients, 1, levels);
+}
+
+/// [`forward`] of `lanes` interleaved signals at once: `signal` is rows of `lanes` samples
+/// (row `t` holds sample `t` of every signal), and the result is the Mallat layout by rows.
+/// Each lane gets exactly the bits [`forward`] gives it alone.
+pub fn forward_lanes<W: Wavelet + ?Sized>(
+    wavelet: &W,
+    signal: &mut [f64],
+    lanes: usize,
+    levels: usize,
+) {
+    let rows = row_count(signal.len(), lanes);
+    let mut scratch = vec![0.0; signal.len()];
+    for n in level_lengths(rows, levels) {
+        let (head, _) = signal.split_at_mut(n * lanes);
+        deinterleave(head, lanes, &mut scratch[..n * lanes]);
+        let (approx, detail) = scratch[..n * lanes].split_at_mut(n.div_ceil(2) * lanes);
+        wavelet.forward_step(approx, detail, lanes);
+        head.copy_from_slice(&scratch[..n * lanes]);
+    }
+}
+
+/// Inverse of [`forward_lanes`] with the same `lanes` and `levels`.
+pub fn inverse_lanes<W: Wavelet + ?Sized>(
+    wavelet: &W,
+    coefficients: &mut [f64],
+    lanes: usize,
+    levels: usize,
+) {
+    let rows = row_count(coefficients.len(), lanes);
     let mut scratch = vec![0.0; coefficients.len()];
-    for n in level_lengths(coefficients.len(), levels).into_iter().rev() {
-        let (head, _) = coefficients.split_at_mut(n);
-        let (approx, detail) = head.split_at_mut(n.div_ceil(2));
-        wavelet.inverse_step(approx, detail);
-        interleave(head, &mut scratch[..n]);
-        head.copy_from_slice(&scratch[..n]);
+    for n in level_lengths(rows, levels).into_iter().rev() {
+        let (head, _) = coefficients.split_at_mut(n * lanes);
+        let (approx, detail) = head.split_at_mut(n.div_ceil(2) * lanes);
+        wavelet.inverse_step(approx, detail, lanes);
+        interleave(head, lanes, &mut scratch[..n * lanes]);
+        head.copy_from_slice(&scratch[..n * lanes]);
     }
 }
 
-/// Reflects an out-of-band neighbour index onto the nearest edge of a band of `len > 0`
-/// samples (see the module docs); the step functions only ever ask one sample past an edge.
-fn mirror(index: isize, len: usize) -> usize {
-    if index < 0 {
-        0
-    } else {
-        (index as usize).min(len.saturating_sub(1))
-    }
+/// Rows of `lanes` values in a buffer of `len`; a buffer that is not whole rows is a caller's
+/// bug, not bad input.
+fn row_count(len: usize, lanes: usize) -> usize {
+    assert!(lanes > 0 && len % lanes == 0, "{len} samples are not rows of {lanes} lanes");
+    len / lanes
 }
 
-/// One lifting step: `target[i] += Σ weight · source[mirror(i + offset)]` over `taps`.
-pub(crate) fn lift(target: &mut [f64], source: &[f64], taps: &[(isize, f64)]) {
-    if source.is_empty() {
+/// One lifting step on rows of `lanes` values: lane `l` of row `i` of `target` gains
+/// `Σ weight · source[row i + offset, lane l]` over `taps`. A neighbour row outside
+/// the band is reflected onto the band's edge row (see the module docs); steps only ever
+/// ask one row past an edge.
+pub(crate) fn lift(target: &mut [f64], source: &[f64], lanes: usize, taps: &[(isize, f64)]) {
+    let rows = source.len() / lanes;
+    if rows == 0 {
         return;
     }
+    let row = |i: isize| {
+        let j = i.clamp(0, rows as isize - 1) as usize;
+        &source[j * lanes..(j + 1) * lanes]
+    };
     // Most steps lift with two taps: the same sum without the generic loop over taps,
-    // three times faster and bit-identical (std's float sum starts from −0.0, so it is a + b).
+    // three times faster and bit-identical (std's float sum starts from −0.0, so it is a + b);
+    // one lane gets a plain loop, as the row slicing costs more than the sum there.
     if let [(o0, w0), (o1, w1)] = *taps {
-        let last = source.len() as isize - 1;
-        for (i, t) in target.iter_mut().enumerate() {
-            let j0 = (i as isize + o0).clamp(0, last) as usize;
-            let j1 = (i as isize + o1).clamp(0, last) as usize;
-            *t += w0 * source[j0] + w1 * source[j1];
+        if lanes == 1 {
+            let last = rows as isize - 1;
+            for (i, t) in target.iter_mut().enumerate() {
+                let j0 = (i as isize + o0).clamp(0, last) as usize;
+                let j1 = (i as isize + o1).clamp(0, last) as usize;
+                *t += w0 * source[j0] + w1 * source[j1];
+            }
+            return;
+        }
+        for (i, t) in target.chunks_exact_mut(lanes).enumerate() {
+            let (a, b) = (row(i as isize + o0), row(i as isize + o1));
+            for ((t, &a), &b) in t.iter_mut().zip(a).zip(b) {
+                *t += w0 * a + w1 * b;
+            }
         }
         return;
     }
-    for (i, t) in target.iter_mut().enumerate() {
-        let sum: f64 = taps
-            .iter()
-            .map(|&(offset, weight)| {
-                let j = mirror(i as isize + offset, source.len());
-                weight * source.get(j).copied().unwrap_or(0.0)
-            })
-            .sum();
-        *t += sum;
+    for (i, t) in target.chunks_exact_mut(lanes).enumerate() {
+        for (lane, t) in t.iter_mut().enumerate() {
+            let sum: f64 =
+                taps.iter().map(|&(offset, weight)| weight * row(i as isize + offset)[lane]).sum();
+            *t += sum;
+        }
     }
 }
 
@@ -126,25 +165,30 @@ pub(crate) fn level_lengths(len: usize, levels: usize) -> Vec<usize> {
     lengths
 }
 
-/// `out = [even samples | odd samples]` of `signal`.
-fn deinterleave(signal: &[f64], out: &mut [f64]) {
-    let half = signal.len().div_ceil(2);
-    for (i, &x) in signal.iter().enumerate() {
+/// `out = [even rows | odd rows]` of `signal` (rows of `lanes` values).
+fn deinterleave(signal: &[f64], lanes: usize, out: &mut [f64]) {
+    let half = (signal.len() / lanes).div_ceil(2);
+    for (i, row) in signal.chunks_exact(lanes).enumerate() {
         let slot = if i % 2 == 0 { i / 2 } else { half + i / 2 };
-        if let Some(o) = out.get_mut(slot) {
-            *o = x;
-        }
+        copy_row(&mut out[slot * lanes..(slot + 1) * lanes], row);
     }
 }
 
 /// Inverse of [`deinterleave`].
-fn interleave(split: &[f64], out: &mut [f64]) {
-    let half = split.len().div_ceil(2);
-    for (i, o) in out.iter_mut().enumerate() {
+fn interleave(split: &[f64], lanes: usize, out: &mut [f64]) {
+    let half = (split.len() / lanes).div_ceil(2);
+    for (i, row) in out.chunks_exact_mut(lanes).enumerate() {
         let slot = if i % 2 == 0 { i / 2 } else { half + i / 2 };
-        if let Some(&x) = split.get(slot) {
-            *o = x;
-        }
+        copy_row(row, &split[slot * lanes..(slot + 1) * lanes]);
+    }
+}
+
+/// `to = from`, without a `memcpy` call for the one-value rows of a single signal.
+fn copy_row(to: &mut [f64], from: &[f64]) {
+    if let ([t], [f]) = (&mut *to, from) {
+        *t = *f;
+    } else {
+        to.copy_from_slice(from);
     }
 }
 
@@ -207,6 +251,43 @@ pub(crate) mod tests {
                         let err =
                             x.iter().zip(&signal).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
                         assert!(err < 1e-9, "{name} len {len} levels {levels}: error {err}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lanes_give_each_signal_the_bits_it_gets_alone() {
+        for (name, wavelet) in wavelets() {
+            for len in LENGTHS {
+                let signals: Vec<Vec<f64>> =
+                    (0..3).map(|s| noise(len, 7 * len as u64 + s)).collect();
+                for levels in 0..=max_levels(len) {
+                    let mut rows: Vec<f64> =
+                        (0..len).flat_map(|t| signals.iter().map(move |s| s[t])).collect();
+                    forward_lanes(wavelet, &mut rows, 3, levels);
+                    for (lane, signal) in signals.iter().enumerate() {
+                        let mut alone = signal.clone();
+                        forward(wavelet, &mut alone, levels);
+                        let lane_of = |rows: &[f64]| -> Vec<u64> {
+                            rows.iter().skip(lane).step_by(3).map(|v| v.to_bits()).collect()
+                        };
+                        let want: Vec<u64> = alone.iter().map(|v| v.to_bits()).collect();
+                        assert_eq!(
+                            lane_of(&rows),
+                            want,
+                            "{name} len {len} levels {levels} forward"
+                        );
+                        inverse(wavelet, &mut alone, levels);
+                        let mut back = rows.clone();
+                        inverse_lanes(wavelet, &mut back, 3, levels);
+                        let want: Vec<u64> = alone.iter().map(|v| v.to_bits()).collect();
+                        assert_eq!(
+                            lane_of(&back),
+                            want,
+                            "{name} len {len} levels {levels} inverse"
+                        );
                     }
                 }
             }
