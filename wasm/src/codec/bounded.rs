@@ -37,7 +37,7 @@ use super::{
 };
 use crate::bitstream::bytes::ByteReader;
 use crate::bitstream::container::{Segment, StreamHeader};
-use crate::entropy::{decode_coefficients, encode_coefficients};
+use crate::entropy::{decode_nonzero_coefficients, encode_coefficients, MAX_COEFFICIENTS};
 use crate::error::{Error, Result};
 use crate::model::rotation::{add, length, sub};
 use crate::model::{Clip, Kinematics, Quat, Skeleton};
@@ -125,7 +125,7 @@ impl Codec for BoundedCodec {
         _resources: &Resources,
     ) -> Result<Box<dyn SegmentDecoder>> {
         check_layout_version(&header.params, "bounded", LAYOUT_VERSION)?;
-        Ok(Box::new(BoundedDecoder { shape: ChannelShape::new(skeleton) }))
+        Ok(Box::new(BoundedDecoder { shape: ChannelShape::new(skeleton), order: (0, Vec::new()) }))
     }
 }
 
@@ -185,9 +185,6 @@ impl ChannelShape {
         layout: SliceLayout,
     ) -> Result<Vec<f32>> {
         let channels = self.channels();
-        if channels == 0 {
-            return Ok(Vec::new());
-        }
         let mut rows = vec![0f64; layout.padded * channels];
         for (c, coefficients) in quantised.chunks_exact(layout.padded).enumerate() {
             let delta = self.delta(steps, c);
@@ -195,12 +192,27 @@ impl ChannelShape {
                 rows[k * channels + c] = q as f64 * delta;
             }
         }
+        self.synthesize(rows, layout)
+    }
+
+    /// Decoded samples from the dequantised coefficients of every channel as rows (row `k`
+    /// holds coefficient `k` of each channel).
+    fn synthesize(&self, mut rows: Vec<f64>, layout: SliceLayout) -> Result<Vec<f32>> {
+        let channels = self.channels();
+        if channels == 0 {
+            return Ok(Vec::new());
+        }
         transform::inverse_lanes(&Cdf97, &mut rows, channels, layout.levels);
         let mut samples = Vec::with_capacity(layout.len * channels);
-        for row in rows[..layout.len * channels].chunks_exact(channels) {
-            for (c, &v) in row.iter().enumerate() {
-                samples.push(self.sample(c, v)?);
+        for row in rows[..layout.len * channels].chunks_exact_mut(channels) {
+            // Most rows need no wrap: test them all at once, then convert without a branch.
+            let inside = |(v, &rotation): (&f64, &bool)| !rotation || self.inside(*v);
+            if !row.iter().zip(&self.rotation).all(inside) {
+                for (c, v) in row.iter_mut().enumerate() {
+                    *v = self.sample(c, *v)?.into();
+                }
             }
+            samples.extend(row.iter().map(|&v| v as f32));
         }
         Ok(samples)
     }
@@ -229,11 +241,15 @@ impl ChannelShape {
         Ok(())
     }
 
+    /// Whether an angle lies in the file's range.
+    fn inside(&self, angle: f64) -> bool {
+        (-self.half_turn..self.half_turn).contains(&angle)
+    }
+
     /// A decoded value of channel `c` as the clip stores it: angles outside the file's range
     /// wrapped back into it (the wrap is slow, and most angles are inside).
-    #[inline]
     fn sample(&self, c: usize, mut v: f64) -> Result<f32> {
-        if self.rotation[c] && !(-self.half_turn..self.half_turn).contains(&v) {
+        if self.rotation[c] && !self.inside(v) {
             unwrap::wrap(std::slice::from_mut(&mut v), 2.0 * self.half_turn, -self.half_turn)?;
         }
         Ok(v as f32)
@@ -488,8 +504,10 @@ impl<'a> SegmentEncoder<'a> {
         let pass = (best.steps, best.quantised);
         let mut payload = Vec::new();
         pass.0.write(&mut payload);
-        let coded: Vec<i32> =
-            coding_order(self.layout, self.shape.channels()).map(|i| pass.1[i]).collect();
+        let padded = self.layout.padded;
+        let coded: Vec<i32> = coding_order(self.layout, self.shape.channels())
+            .map(|(c, k)| pass.1[c * padded + k])
+            .collect();
         payload.extend_from_slice(&encode_coefficients(&coded));
         Ok(payload)
     }
@@ -654,19 +672,21 @@ fn segment_layout(len: usize) -> Option<SliceLayout> {
 
 /// The order coefficients are entropy coded in: band by band from the approximation to the
 /// finest detail, each band channel after channel, so the long zero runs of the fine bands
-/// of every channel follow each other. Values are indices into the channel-major layout.
-fn coding_order(layout: SliceLayout, channels: usize) -> impl Iterator<Item = usize> {
+/// of every channel follow each other. Items are (channel, coefficient index).
+fn coding_order(layout: SliceLayout, channels: usize) -> impl Iterator<Item = (usize, usize)> {
     let padded = layout.padded;
     let bands = std::iter::once(0..padded >> layout.levels).chain(
         (1..=layout.levels).rev().map(move |level| (padded >> level)..(padded >> (level - 1))),
     );
-    bands.flat_map(move |band| {
-        (0..channels).flat_map(move |c| band.clone().map(move |k| c * padded + k))
-    })
+    bands.flat_map(move |band| (0..channels).flat_map(move |c| band.clone().map(move |k| (c, k))))
 }
 
 struct BoundedDecoder {
     shape: ChannelShape,
+    /// For the last segment length decoded (its padded length first): the row-layout index
+    /// ([`ChannelShape::synthesize`]) of each coded position. Every segment but a clip's last
+    /// has the same length, so this is built about once per stream.
+    order: (usize, Vec<u32>),
 }
 
 impl SegmentDecoder for BoundedDecoder {
@@ -680,14 +700,22 @@ impl SegmentDecoder for BoundedDecoder {
         let steps = Steps::read(&mut reader, self.shape.slots)?;
         let overflow = || Error::Corrupt { what: "bounded segment size overflows".into() };
         let layout = segment_layout(frame_count).ok_or_else(overflow)?;
-        let count = layout.padded.checked_mul(self.shape.channels()).ok_or_else(overflow)?;
-        let rest = reader.raw(reader.remaining(), "bounded coefficients")?;
-        let coded = decode_coefficients(rest, count)?;
-        let mut quantised = vec![0; count];
-        for (i, v) in coding_order(layout, self.shape.channels()).zip(coded) {
-            quantised[i] = v;
+        let channels = self.shape.channels();
+        let count = layout.padded.checked_mul(channels).ok_or_else(overflow)?;
+        Error::check_limit("bounded coefficient count", count as u64, MAX_COEFFICIENTS as u64)?;
+        if self.order.0 != layout.padded {
+            let order = coding_order(layout, channels).map(|(c, k)| (k * channels + c) as u32);
+            self.order = (layout.padded, order.collect());
         }
-        self.shape.reconstruct(&quantised, &steps, layout)
+        let deltas: Vec<f64> = (0..channels).map(|c| self.shape.delta(&steps, c)).collect();
+        let rest = reader.raw(reader.remaining(), "bounded coefficients")?;
+        let mut rows = vec![0f64; count];
+        let order = &self.order.1;
+        decode_nonzero_coefficients(rest, count, |position, value| {
+            let i = order[position] as usize;
+            rows[i] = value as f64 * deltas[i % channels];
+        })?;
+        self.shape.synthesize(rows, layout)
     }
 }
 

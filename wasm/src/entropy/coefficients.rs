@@ -12,7 +12,7 @@
 //! trailing run needs no end marker.
 
 use super::binary::{BinaryDecoder, BinaryEncoder, Context, FLUSH_BYTES};
-use super::rle::{expand, zero_runs, Run};
+use super::rle::zero_runs;
 use crate::error::{Error, Result};
 
 /// Upper bound on `count` in [`decode_coefficients`] (a codec passes frames × channels of
@@ -39,10 +39,23 @@ pub fn encode_coefficients(values: &[i32]) -> Vec<u8> {
 /// [`Error::Truncated`]. A damaged stream can still decode to wrong values of the right
 /// count — the container's CRC is what detects that.
 pub fn decode_coefficients(bytes: &[u8], count: usize) -> Result<Vec<i32>> {
-    let mut decoder = BinaryDecoder::new(bytes);
-    let values = CoefficientModel::new().decode(&mut decoder, count)?;
-    check_complete(&decoder, bytes.len(), "coefficients")?;
+    Error::check_limit("coefficient count", count as u64, MAX_COEFFICIENTS as u64)?;
+    let mut values = vec![0; count];
+    decode_nonzero_coefficients(bytes, count, |i, v| values[i] = v)?;
     Ok(values)
+}
+
+/// [`decode_coefficients`] without building the sequence: `place(position, value)` is
+/// called for each nonzero value, in order (for a decoder that scatters values straight into
+/// its own layout, where most are zero). Same errors.
+pub fn decode_nonzero_coefficients(
+    bytes: &[u8],
+    count: usize,
+    place: impl FnMut(usize, i32),
+) -> Result<()> {
+    let mut decoder = BinaryDecoder::new(bytes);
+    CoefficientModel::new().decode_nonzero(&mut decoder, count, place)?;
+    check_complete(&decoder, bytes.len(), "coefficients")
 }
 
 /// [`Error::Truncated`] when `decoder` had to invent more bytes than the encoder's flush
@@ -100,11 +113,26 @@ impl CoefficientModel {
     /// with [`check_complete`] once it has read everything.
     pub fn decode(&mut self, decoder: &mut BinaryDecoder, count: usize) -> Result<Vec<i32>> {
         Error::check_limit("coefficient count", count as u64, MAX_COEFFICIENTS as u64)?;
+        let mut values = vec![0; count];
+        self.decode_nonzero(decoder, count, |i, v| values[i] = v)?;
+        Ok(values)
+    }
+
+    /// [`Self::decode`], handing each nonzero value to `place(position, value)` in order
+    /// instead of building the sequence.
+    pub fn decode_nonzero(
+        &mut self,
+        decoder: &mut BinaryDecoder,
+        count: usize,
+        mut place: impl FnMut(usize, i32),
+    ) -> Result<()> {
+        Error::check_limit("coefficient count", count as u64, MAX_COEFFICIENTS as u64)?;
         let model = &mut self.model;
-        let mut runs = Vec::new();
-        let mut remaining = count as u64;
-        while remaining > 0 {
+        let mut position = 0u64;
+        let count = count as u64;
+        while position < count {
             let zeros = model.runs[model.class].decode(decoder)?;
+            let remaining = count - position;
             if zeros > remaining {
                 return Err(Error::Corrupt {
                     what: format!(
@@ -112,9 +140,8 @@ impl CoefficientModel {
                     ),
                 });
             }
-            remaining -= zeros;
-            if remaining == 0 {
-                runs.push(Run { zeros, value: 0 });
+            position += zeros;
+            if position == count {
                 break;
             }
             let negative = decoder.decode_raw_bits(1) == 1;
@@ -122,11 +149,12 @@ impl CoefficientModel {
             let value = signed(magnitude, negative).ok_or_else(|| Error::Corrupt {
                 what: format!("coefficients: magnitude {magnitude} does not fit i32"),
             })?;
-            runs.push(Run { zeros, value });
+            // Fits: `position < count ≤ MAX_COEFFICIENTS`.
+            place(position as usize, value);
             model.class = class_of(magnitude as u32);
-            remaining -= 1;
+            position += 1;
         }
-        expand(&runs, count)
+        Ok(())
     }
 }
 

@@ -38,7 +38,8 @@ pub mod rle;
 pub mod symbols;
 
 pub use coefficients::{
-    check_complete, decode_coefficients, encode_coefficients, CoefficientModel, MAX_COEFFICIENTS,
+    check_complete, decode_coefficients, decode_nonzero_coefficients, encode_coefficients,
+    CoefficientModel, MAX_COEFFICIENTS,
 };
 
 #[cfg(test)]

@@ -5,8 +5,6 @@
 //! lengths turns a long sequence into a few (run, value) tokens that an entropy coder then
 //! models; [`crate::entropy::coefficients`] codes exactly these tokens.
 
-use crate::error::{Error, Result};
-
 /// `zeros` zero values followed by `value`. Only the last run of a sequence may have
 /// `value == 0`, meaning "trailing zeros, no value follows".
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -15,7 +13,7 @@ pub struct Run {
     pub value: i32,
 }
 
-/// Splits `values` into runs; concatenating them with [`expand`] gives `values` back.
+/// Splits `values` into runs; concatenating them (`expand` in the tests) gives `values` back.
 pub fn zero_runs(values: &[i32]) -> Vec<Run> {
     let mut runs = Vec::new();
     let mut zeros = 0u64;
@@ -33,35 +31,36 @@ pub fn zero_runs(values: &[i32]) -> Vec<Run> {
     runs
 }
 
-/// Rebuilds the sequence from `runs`, which must describe exactly `count` values
-/// ([`Error::Corrupt`] otherwise, checked before allocating more than `count`).
-pub fn expand(runs: &[Run], count: usize) -> Result<Vec<i32>> {
-    let mut values = Vec::with_capacity(count);
-    for run in runs {
-        let left = (count - values.len()) as u64;
-        if run.zeros.saturating_add(u64::from(run.value != 0)) > left {
-            return Err(Error::Corrupt {
-                what: format!("zero runs describe more than {count} values"),
-            });
-        }
-        // Fits: `run.zeros ≤ left ≤ count`.
-        values.resize(values.len() + run.zeros as usize, 0);
-        if run.value != 0 {
-            values.push(run.value);
-        }
-    }
-    if values.len() != count {
-        return Err(Error::Corrupt {
-            what: format!("zero runs describe {} values, expected {count}", values.len()),
-        });
-    }
-    Ok(values)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::{Error, Result};
     use proptest::prelude::*;
+
+    /// Rebuilds the sequence from `runs`, which must describe exactly `count` values
+    /// ([`Error::Corrupt`] otherwise, checked before allocating more than `count`).
+    pub fn expand(runs: &[Run], count: usize) -> Result<Vec<i32>> {
+        let mut values = Vec::with_capacity(count);
+        for run in runs {
+            let left = (count - values.len()) as u64;
+            if run.zeros.saturating_add(u64::from(run.value != 0)) > left {
+                return Err(Error::Corrupt {
+                    what: format!("zero runs describe more than {count} values"),
+                });
+            }
+            // Fits: `run.zeros ≤ left ≤ count`.
+            values.resize(values.len() + run.zeros as usize, 0);
+            if run.value != 0 {
+                values.push(run.value);
+            }
+        }
+        if values.len() != count {
+            return Err(Error::Corrupt {
+                what: format!("zero runs describe {} values, expected {count}", values.len()),
+            });
+        }
+        Ok(values)
+    }
 
     #[test]
     fn runs_of_a_typical_band_layout() {
