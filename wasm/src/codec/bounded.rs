@@ -23,6 +23,9 @@
 //! 4. the quantised coefficients are run-length and context coded by [`crate::entropy`],
 //!    band by band ([`coding_order`]).
 //!
+//! With `weighting=thesis` each joint has its own tolerance ([`Tolerance`]), the thesis's
+//! body-part and chain-depth scores turned into tighter bounds for the legs and chain tops.
+//!
 //! Segment payload: `e` as one signed byte; the offsets `o_j` of the joints that have
 //! channels, in skeleton order, two nibbles to a byte (low first); the coefficients. The
 //! parameter blob is the layout version alone: the scales follow from the skeleton block.
@@ -31,6 +34,8 @@
 
 use super::params::{ParamKind, ParamSpec, Params};
 use super::slice_layout::SliceLayout;
+use super::spiht::allocation::BodyScores;
+use super::spiht::chains::Chains;
 use super::{
     check_layout_version, Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources,
     SegmentDecoder,
@@ -85,6 +90,11 @@ impl Codec for BoundedCodec {
                     description: "Largest allowed distance of any decoded joint from its original position, in cm.",
                 },
                 ParamSpec {
+                    name: "weighting",
+                    kind: ParamKind::Choice { default: "none", choices: vec!["none", "thesis"] },
+                    description: "`none`: every joint within the bound. `thesis`: joint j within bound × S_min / S_j, S_j the thesis's body-part × chain-depth score (eq. 6.2; legs and chain starts held tighter).",
+                },
+                ParamSpec {
                     name: "segment_seconds",
                     kind: ParamKind::Number { default: 1.0, min: 0.05, max: 10.0, step: 0.05, integer: false },
                     description: "Length of each independently decodable segment, in seconds of motion.",
@@ -100,7 +110,11 @@ impl Codec for BoundedCodec {
         let shape = ChannelShape::new(&clip.skeleton);
         let tree = Hierarchy::new(&clip.skeleton)?;
         let channels = unwrap::unwrapped_channels(clip)?;
-        let limit = bound_cm * (1.0 - BOUND_MARGIN);
+        let tolerance = Tolerance::new(
+            &clip.skeleton,
+            bound_cm,
+            Weighting::parse(params.choice("weighting")?)?,
+        );
         let (frames, width) = (clip.motion.frame_count(), shape.channels());
         let segments = (0..frames)
             .step_by(segment_frames)
@@ -110,7 +124,7 @@ impl Codec for BoundedCodec {
                 let slices: Vec<&[f64]> =
                     channels.iter().map(|ch| &ch[first..first + len]).collect();
                 let payload =
-                    SegmentEncoder::new(&shape, &tree, &slices, original).encode(limit)?;
+                    SegmentEncoder::new(&shape, &tree, &tolerance, &slices, original).encode()?;
                 Ok(Segment { first_frame: first as u32, frame_count: len as u32, payload })
             })
             .collect::<Result<_>>()?;
@@ -262,7 +276,6 @@ impl ChannelShape {
 struct Hierarchy {
     kinematics: Kinematics,
     to_radians: f64,
-    unit_cm: f64,
     parents: Vec<Option<usize>>,
     /// Per joint, itself and every joint below it, parents before children.
     subtrees: Vec<Vec<usize>>,
@@ -298,7 +311,6 @@ impl Hierarchy {
         Ok(Hierarchy {
             kinematics,
             to_radians: skeleton.angle_unit.to_radians(),
-            unit_cm: skeleton.unit_cm,
             parents,
             subtrees,
             slot_joint,
@@ -338,6 +350,55 @@ pub fn channel_scales(skeleton: &Skeleton) -> Vec<f64> {
         .collect()
 }
 
+/// How the bound is spread over the joints (the `weighting` parameter).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Weighting {
+    None,
+    Thesis,
+}
+
+impl Weighting {
+    fn parse(name: &str) -> Result<Weighting> {
+        match name {
+            "none" => Ok(Weighting::None),
+            "thesis" => Ok(Weighting::Thesis),
+            other => Err(Error::parameter("weighting", format!("unknown weighting `{other}`"))),
+        }
+    }
+}
+
+/// How far each decoded joint may be from its original: the knob's bound, or with
+/// [`Weighting::Thesis`] the bound × S_min / S_j, where S_j is the thesis's body-part score
+/// (legs 1, the rest 0.5, Table 6.3) times its chain-depth factor (h − d + 1)/(h + 1)
+/// (eq. 6.2; end sites count as their chain's deepest joint, the root as a torso chain
+/// start). The least important joints get the whole bound, so it still holds everywhere.
+struct Tolerance {
+    bound_cm: f64,
+    /// Per joint, in file units, less the reserve for f32 rounding ([`BOUND_MARGIN`]).
+    joints: Vec<f64>,
+}
+
+impl Tolerance {
+    fn new(skeleton: &Skeleton, bound_cm: f64, weighting: Weighting) -> Tolerance {
+        let limit = bound_cm * (1.0 - BOUND_MARGIN) / skeleton.unit_cm;
+        let scores = match weighting {
+            Weighting::None => vec![1.0; skeleton.joints.len()],
+            Weighting::Thesis => {
+                let chains = Chains::of(skeleton);
+                (0..skeleton.joints.len())
+                    .map(|j| {
+                        let h = chains.height[chains.chain[j]] as f64;
+                        let d = (chains.depth[j] as f64).min(h);
+                        BodyScores::THESIS.of(chains.part[j]) * (h - d + 1.0) / (h + 1.0)
+                    })
+                    .collect()
+            }
+        };
+        let least = scores.iter().cloned().fold(f64::INFINITY, f64::min);
+        Tolerance { bound_cm, joints: scores.iter().map(|s| limit * least / s).collect() }
+    }
+}
+
 /// A segment's steps: channel `c` of the joint in slot `j` has the step
 /// `2^((base + OFFSET_UNIT · offsets[j]) / STEP_RESOLUTION)` cm `· scale_c`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -371,6 +432,7 @@ impl Steps {
 struct SegmentEncoder<'a> {
     shape: &'a ChannelShape,
     tree: &'a Hierarchy,
+    tolerance: &'a Tolerance,
     layout: SliceLayout,
     /// CDF 9/7 coefficients of every channel, channel after channel.
     coefficients: Vec<f64>,
@@ -382,6 +444,7 @@ impl<'a> SegmentEncoder<'a> {
     fn new(
         shape: &'a ChannelShape,
         tree: &'a Hierarchy,
+        tolerance: &'a Tolerance,
         slices: &[&[f64]],
         original_samples: &[f32],
     ) -> Self {
@@ -397,7 +460,7 @@ impl<'a> SegmentEncoder<'a> {
             .chunks_exact(shape.channels().max(1))
             .flat_map(|frame| tree.kinematics.pose(frame, tree.to_radians).positions)
             .collect();
-        SegmentEncoder { shape, tree, layout, coefficients, original }
+        SegmentEncoder { shape, tree, tolerance, layout, coefficients, original }
     }
 
     fn quantise(&self, steps: &Steps) -> Vec<i32> {
@@ -418,16 +481,17 @@ impl<'a> SegmentEncoder<'a> {
     }
 
     /// The quantised coefficients with `steps` if their decoded frames keep every joint
-    /// within `limit_cm`.
-    fn within(&self, steps: &Steps, limit_cm: f64) -> Result<Option<Vec<i32>>> {
+    /// within its tolerance.
+    fn within(&self, steps: &Steps) -> Result<Option<Vec<i32>>> {
         let quantised = self.quantise(steps);
         let samples = self.shape.reconstruct(&quantised, steps, self.layout)?;
         let joints = self.tree.kinematics.joint_count();
-        let limit = limit_cm / self.tree.unit_cm;
+        let limits = &self.tolerance.joints;
         for (f, frame) in samples.chunks_exact(self.shape.channels().max(1)).enumerate() {
             let pose = self.tree.kinematics.pose(frame, self.tree.to_radians);
             let original = &self.original[f * joints..(f + 1) * joints];
-            if pose.positions.iter().zip(original).any(|(&p, &o)| length(sub(p, o)) > limit) {
+            let errors = pose.positions.iter().zip(original).map(|(&p, &o)| length(sub(p, o)));
+            if errors.zip(limits).any(|(e, &limit)| e > limit) {
                 return Ok(None);
             }
         }
@@ -439,19 +503,20 @@ impl<'a> SegmentEncoder<'a> {
     /// joint's offset raised while the bound still holds, root first (measured better than
     /// leaves first, `bounded.md`), then the lone ±1 coefficients of the finest bands dropped
     /// where it still holds. Only what passed is written.
-    fn encode(&self, limit_cm: f64) -> Result<Vec<u8>> {
+    fn encode(&self) -> Result<Vec<u8>> {
+        let bound_cm = self.tolerance.bound_cm;
         let (min, max) = EXPONENT_RANGE;
         let slots = self.shape.slots;
         let at = |base: i32| Steps { base, offsets: vec![0; slots] };
-        let start = ((STEP_RESOLUTION * limit_cm.log2()).round() as i32).clamp(min, max);
+        let start = ((STEP_RESOLUTION * bound_cm.log2()).round() as i32).clamp(min, max);
         let (mut pass, mut fail);
         let mut jump = STEP_RESOLUTION as i32;
-        if let Some(q) = self.within(&at(start), limit_cm)? {
+        if let Some(q) = self.within(&at(start))? {
             pass = (at(start), q);
             fail = max + 1;
             while pass.0.base < max {
                 let next = at((pass.0.base + jump).min(max));
-                match self.within(&next, limit_cm)? {
+                match self.within(&next)? {
                     Some(q) => pass = (next, q),
                     None => {
                         fail = next.base;
@@ -465,11 +530,11 @@ impl<'a> SegmentEncoder<'a> {
             loop {
                 if fail == min {
                     return Err(Error::Unsupported {
-                        what: format!("bounded: no step reaches the bound of {limit_cm} cm"),
+                        what: format!("bounded: no step reaches the bound of {bound_cm} cm"),
                     });
                 }
                 let next = at((fail - jump).max(min));
-                if let Some(q) = self.within(&next, limit_cm)? {
+                if let Some(q) = self.within(&next)? {
                     pass = (next, q);
                     break;
                 }
@@ -479,7 +544,7 @@ impl<'a> SegmentEncoder<'a> {
         }
         while fail - pass.0.base > 1 {
             let mid = at(pass.0.base + (fail - pass.0.base) / 2);
-            match self.within(&mid, limit_cm)? {
+            match self.within(&mid)? {
                 Some(q) => pass = (mid, q),
                 None => fail = mid.base,
             }
@@ -489,7 +554,7 @@ impl<'a> SegmentEncoder<'a> {
             while best.steps.offsets[slot] < MAX_OFFSET
                 && best.steps.base + OFFSET_UNIT * i32::from(best.steps.offsets[slot] + 1) <= max
             {
-                if !best.coarsen(self, slot, limit_cm)? {
+                if !best.coarsen(self, slot)? {
                     break;
                 }
             }
@@ -497,7 +562,7 @@ impl<'a> SegmentEncoder<'a> {
         for slot in 0..slots {
             for c in self.shape.slot_channels[slot].clone() {
                 for level in 1..=DROPPED_LEVELS.min(self.layout.levels) {
-                    best.drop_ones(self, slot, c, level, limit_cm)?;
+                    best.drop_ones(self, slot, c, level)?;
                 }
             }
         }
@@ -551,15 +616,15 @@ impl Decoded {
     }
 
     /// Raises the step offset of `slot` by one if every joint it moves stays within
-    /// `limit_cm` in every frame; tells whether it did.
-    fn coarsen(&mut self, encoder: &SegmentEncoder, slot: usize, limit_cm: f64) -> Result<bool> {
+    /// its tolerance in every frame; tells whether it did.
+    fn coarsen(&mut self, encoder: &SegmentEncoder, slot: usize) -> Result<bool> {
         let mut steps = self.steps.clone();
         steps.offsets[slot] += 1;
         let mut quantised = self.quantised.clone();
         for c in encoder.shape.slot_channels[slot].clone() {
             encoder.quantise_channel(c, &steps, &mut quantised);
         }
-        self.adopt_if_within(encoder, slot, steps, quantised, limit_cm)
+        self.adopt_if_within(encoder, slot, steps, quantised)
     }
 
     /// Zeroes the ±1 coefficients of channel `c` (of `slot`'s joint) in the detail band
@@ -570,7 +635,6 @@ impl Decoded {
         slot: usize,
         c: usize,
         level: usize,
-        limit_cm: f64,
     ) -> Result<bool> {
         let padded = encoder.layout.padded;
         let band = c * padded + (padded >> level)..c * padded + (padded >> (level - 1));
@@ -585,18 +649,17 @@ impl Decoded {
         if !changed {
             return Ok(false);
         }
-        self.adopt_if_within(encoder, slot, self.steps.clone(), quantised, limit_cm)
+        self.adopt_if_within(encoder, slot, self.steps.clone(), quantised)
     }
 
     /// Takes `steps` and `quantised` (which differ from the current ones only in `slot`'s
-    /// channels) if every joint the slot moves stays within `limit_cm` in every frame.
+    /// channels) if every joint the slot moves stays within its tolerance in every frame.
     fn adopt_if_within(
         &mut self,
         encoder: &SegmentEncoder,
         slot: usize,
         steps: Steps,
         quantised: Vec<i32>,
-        limit_cm: f64,
     ) -> Result<bool> {
         let shape = encoder.shape;
         let mut samples = self.samples.clone();
@@ -615,7 +678,7 @@ impl Decoded {
         let joint = tree.slot_joint[slot];
         let subtree = &tree.subtrees[joint];
         let joints = tree.kinematics.joint_count();
-        let limit = limit_cm / tree.unit_cm;
+        let limits = &encoder.tolerance.joints;
         // New world poses of the subtree, frame after frame (subtree order).
         let mut moved = Vec::with_capacity(subtree.len() * encoder.layout.len);
         let mut scratch = vec![(Quat::IDENTITY, [0.0; 3]); joints];
@@ -643,7 +706,7 @@ impl Decoded {
                     );
                 scratch[k] = Hierarchy::world(parent, local, vector);
                 let d = sub(scratch[k].1, encoder.original[at + k]);
-                if length(d) > limit {
+                if length(d) > limits[k] {
                     return Ok(false);
                 }
                 moved.push(scratch[k]);
@@ -782,6 +845,34 @@ mod tests {
             sizes.push(bytes.len());
         }
         assert!(sizes[0] > sizes[1] && sizes[1] > sizes[2], "sizes {sizes:?}");
+    }
+
+    #[test]
+    fn thesis_weighting_holds_legs_and_chain_starts_tighter() {
+        let clip = swinging_leg();
+        let weighted = Tolerance::new(&clip.skeleton, 2.0, Weighting::Thesis);
+        let plain = Tolerance::new(&clip.skeleton, 2.0, Weighting::None);
+        // S: the root a torso chain start, 0.5; the knee the legs' chain start, 1; the ankle
+        // the legs' deepest joint, 0.5, and its end site counted as that.
+        let ratios: Vec<f64> =
+            weighted.joints.iter().zip(&plain.joints).map(|(w, p)| w / p).collect();
+        assert_eq!(ratios, [1.0, 0.5, 1.0, 1.0]);
+        let params = BoundedCodec
+            .params(&[("bound_cm".into(), "2".into()), ("weighting".into(), "thesis".into())])
+            .unwrap();
+        let bytes = encode_clip(&clip, "bounded", &params, &Resources::default()).unwrap();
+        let errors =
+            compare(&clip, &decode_stream("leg", &bytes, &Resources::default()).unwrap()).unwrap();
+        for (joint, ratio) in errors.per_joint.iter().zip(ratios) {
+            assert!(
+                joint.pos_err_max_cm <= 2.0 * ratio,
+                "{}: {}",
+                joint.joint,
+                joint.pos_err_max_cm
+            );
+        }
+        assert!(bytes.len() > encoded(&clip, 2.0).len());
+        assert!(BoundedCodec.params(&[("weighting".into(), "legs".into())]).is_err());
     }
 
     #[test]

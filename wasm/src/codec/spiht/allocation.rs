@@ -116,6 +116,9 @@ pub struct BodyScores {
 }
 
 impl BodyScores {
+    /// The thesis's scores (Table 6.3: legs apart from the rest beat equal weights).
+    pub const THESIS: BodyScores = BodyScores { legs: 1.0, arms: 0.5, torso: 0.5, head: 0.5 };
+
     pub fn of(&self, part: BodyPart) -> f64 {
         match part {
             BodyPart::Legs => self.legs,
@@ -314,7 +317,7 @@ mod tests {
         }
     }
 
-    const SCORES: BodyScores = BodyScores { legs: 1.0, arms: 0.5, torso: 0.5, head: 0.5 };
+    const SCORES: BodyScores = BodyScores::THESIS;
 
     #[test]
     fn factors_match_hand_computed_values() {
