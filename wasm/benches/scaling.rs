@@ -5,8 +5,10 @@
 //! Peak heap comes from a counting global allocator (current and peak live bytes), reset
 //! before each encode and decode; it includes what the call returns (the stream or the
 //! decoded clip). Each length is timed as the fastest of a few runs. A codec stops
-//! growing once one length costs more than `SCALING_BUDGET_S` seconds (default 6), so a slow
-//! codec cannot blow the suite's time budget; the report says where it stopped.
+//! growing when the next length, projected linearly from this one, would cost more than
+//! `SCALING_BUDGET_S` seconds (default 60), so a slow codec cannot blow the bench's time
+//! budget while a codec that is merely slow per frame still reaches 100 k frames; the report
+//! says where it stopped.
 //!
 //! Run: `cargo bench --bench scaling -- --out FILE` (JSON). `npm run bench` drives it.
 
@@ -90,7 +92,7 @@ fn main() {
         .map(PathBuf::from)
         .expect("usage: scaling --out FILE");
     let budget_s: f64 =
-        std::env::var("SCALING_BUDGET_S").ok().and_then(|v| v.parse().ok()).unwrap_or(6.0);
+        std::env::var("SCALING_BUDGET_S").ok().and_then(|v| v.parse().ok()).unwrap_or(60.0);
     let clips: Vec<Clip> = SOURCES.iter().map(|s| support::load(s, SOURCE_FPS)).collect();
     let mut source = clips[0].clone();
     for clip in &clips[1..] {
@@ -102,7 +104,7 @@ fn main() {
     for codec in registry() {
         let name = codec.info().name;
         let params = codec_by_name(name).and_then(|c| c.params(&[])).expect("default params");
-        for frames in LENGTHS {
+        for (index, frames) in LENGTHS.into_iter().enumerate() {
             let clip = looped(&source, frames);
             let (encoded, encode_s, encode_peak) =
                 measure(|| stream::encode_clip(&clip, name, &params, &resources));
@@ -133,10 +135,11 @@ fn main() {
                 encode_peak as f64 / 1e6,
                 decode_peak as f64 / 1e6
             );
-            if encode_s + decode_s > budget_s && frames != *LENGTHS.last().unwrap_or(&0) {
+            let Some(&next) = LENGTHS.get(index + 1) else { continue };
+            let projected = (encode_s + decode_s) * next as f64 / frames as f64;
+            if projected > budget_s {
                 notes.push(format!(
-                    "{name}: stopped after {frames} frames ({:.1} s > {budget_s} s budget per length)",
-                    encode_s + decode_s
+                    "{name}: stopped after {frames} frames ({next} frames projected at {projected:.0} s > {budget_s} s budget per length)"
                 ));
                 break;
             }
