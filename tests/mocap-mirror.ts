@@ -64,7 +64,9 @@ export async function startMirror(dataDir: string, table: ClipMetadataFile): Pro
     if (range === null) res.writeHead(200, headers);
     else res.writeHead(206, { ...headers, 'Content-Range': `bytes ${start}-${body.length - 1}/${body.length}` });
     if (fault?.kind === 'cut') {
-      res.write(body.subarray(start, Math.max(start, fault.bytes)), () => res.destroy());
+      // Close the connection cleanly (FIN) once the bytes are out: a reset could make the client's
+      // kernel drop bytes it had received but not yet read, so the cut would land anywhere below them.
+      res.write(body.subarray(start, Math.max(start, fault.bytes)), () => res.socket?.end());
       return;
     }
     res.end(body.subarray(start));
