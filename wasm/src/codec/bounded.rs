@@ -139,7 +139,7 @@ impl Codec for BoundedCodec {
         _resources: &Resources,
     ) -> Result<Box<dyn SegmentDecoder>> {
         check_layout_version(&header.params, "bounded", LAYOUT_VERSION)?;
-        Ok(Box::new(BoundedDecoder { shape: ChannelShape::new(skeleton), order: (0, Vec::new()) }))
+        Ok(Box::new(BoundedDecoder { shape: ChannelShape::new(skeleton) }))
     }
 }
 
@@ -737,19 +737,21 @@ fn segment_layout(len: usize) -> Option<SliceLayout> {
 /// finest detail, each band channel after channel, so the long zero runs of the fine bands
 /// of every channel follow each other. Items are (channel, coefficient index).
 fn coding_order(layout: SliceLayout, channels: usize) -> impl Iterator<Item = (usize, usize)> {
+    bands(layout)
+        .flat_map(move |band| (0..channels).flat_map(move |c| band.clone().map(move |k| (c, k))))
+}
+
+/// The coefficient indices of each band, approximation first, then detail from coarse to
+/// fine (the Mallat layout of [`SliceLayout`]).
+fn bands(layout: SliceLayout) -> impl Iterator<Item = std::ops::Range<usize>> {
     let padded = layout.padded;
-    let bands = std::iter::once(0..padded >> layout.levels).chain(
+    std::iter::once(0..padded >> layout.levels).chain(
         (1..=layout.levels).rev().map(move |level| (padded >> level)..(padded >> (level - 1))),
-    );
-    bands.flat_map(move |band| (0..channels).flat_map(move |c| band.clone().map(move |k| (c, k))))
+    )
 }
 
 struct BoundedDecoder {
     shape: ChannelShape,
-    /// For the last segment length decoded (its padded length first): the row-layout index
-    /// ([`ChannelShape::synthesize`]) of each coded position. Every segment but a clip's last
-    /// has the same length, so this is built about once per stream.
-    order: (usize, Vec<u32>),
 }
 
 impl SegmentDecoder for BoundedDecoder {
@@ -766,17 +768,20 @@ impl SegmentDecoder for BoundedDecoder {
         let channels = self.shape.channels();
         let count = layout.padded.checked_mul(channels).ok_or_else(overflow)?;
         Error::check_limit("bounded coefficient count", count as u64, MAX_COEFFICIENTS as u64)?;
-        if self.order.0 != layout.padded {
-            let order = coding_order(layout, channels).map(|(c, k)| (k * channels + c) as u32);
-            self.order = (layout.padded, order.collect());
-        }
         let deltas: Vec<f64> = (0..channels).map(|c| self.shape.delta(&steps, c)).collect();
         let rest = reader.raw(reader.remaining(), "bounded coefficients")?;
         let mut rows = vec![0f64; count];
-        let order = &self.order.1;
+        // Positions come in increasing order: walk the coding order's bands alongside them.
+        let bands: Vec<std::ops::Range<usize>> = bands(layout).collect();
+        let (mut band, mut first) = (0, 0);
         decode_nonzero_coefficients(rest, count, |position, value| {
-            let i = order[position] as usize;
-            rows[i] = value as f64 * deltas[i % channels];
+            while position >= first + bands[band].len() * channels {
+                first += bands[band].len() * channels;
+                band += 1;
+            }
+            let (offset, len) = (position - first, bands[band].len());
+            let (c, k) = (offset / len, bands[band].start + offset % len);
+            rows[k * channels + c] = value as f64 * deltas[c];
         })?;
         self.shape.synthesize(rows, layout)
     }
