@@ -218,15 +218,16 @@ impl ChannelShape {
         }
         transform::inverse_lanes(&Cdf97, &mut rows, channels, layout.levels);
         let mut samples = Vec::with_capacity(layout.len * channels);
-        for row in rows[..layout.len * channels].chunks_exact_mut(channels) {
+        for row in rows[..layout.len * channels].chunks_exact(channels) {
             // Most rows need no wrap: test them all at once, then convert without a branch.
             let inside = |(v, &rotation): (&f64, &bool)| !rotation || self.inside(*v);
-            if !row.iter().zip(&self.rotation).all(inside) {
-                for (c, v) in row.iter_mut().enumerate() {
-                    *v = self.sample(c, *v)?.into();
+            if row.iter().zip(&self.rotation).all(inside) {
+                samples.extend(row.iter().map(|&v| v as f32));
+            } else {
+                for (c, &v) in row.iter().enumerate() {
+                    samples.push(self.sample(c, v)?);
                 }
             }
-            samples.extend(row.iter().map(|&v| v as f32));
         }
         Ok(samples)
     }

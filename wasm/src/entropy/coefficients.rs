@@ -39,9 +39,9 @@ pub fn encode_coefficients(values: &[i32]) -> Vec<u8> {
 /// [`Error::Truncated`]. A damaged stream can still decode to wrong values of the right
 /// count — the container's CRC is what detects that.
 pub fn decode_coefficients(bytes: &[u8], count: usize) -> Result<Vec<i32>> {
-    Error::check_limit("coefficient count", count as u64, MAX_COEFFICIENTS as u64)?;
-    let mut values = vec![0; count];
-    decode_nonzero_coefficients(bytes, count, |i, v| values[i] = v)?;
+    let mut decoder = BinaryDecoder::new(bytes);
+    let values = CoefficientModel::new().decode(&mut decoder, count)?;
+    check_complete(&decoder, bytes.len(), "coefficients")?;
     Ok(values)
 }
 
