@@ -1,7 +1,8 @@
 /**
  * The streaming view: a real clip's SPIHT segments sent as packets over a simulated link and
  * decoded in the worker as they arrive. A slow link cuts packets (fit) or makes them late
- * (whole); loss drops some; the error as played rises, and the received motion is drawn.
+ * (whole); loss drops some; the error as played rises, and the received motion is drawn. An
+ * error-bounded source's packets are never cut.
  */
 import { expect, test, type Page } from '@playwright/test';
 import { hasMocapData } from '../data-dir.ts';
@@ -91,6 +92,16 @@ test('a slow, lossy link cuts, delays and drops segments, and the error as playe
   expect(fit.errCm).toBeLessThan(slow.errCm);
   expect(fit.errCm).toBeGreaterThan(generous.errCm);
   expect(await drawnPixels(page)).toBeGreaterThan(500);
+
+  // An error-bounded source on a slower link: its packets go whole or not at all.
+  const embeddedCodec = (await page.getByTestId('stream-codec').textContent())!;
+  await setControl(page, 'stream-source', 'error');
+  await expect(page.getByTestId('stream-bound')).toBeVisible();
+  await expect(page.getByTestId('stream-source-kbps')).toBeHidden();
+  await setControl(page, 'stream-link-kbps', '4');
+  const bounded = await settle(page, (f) => f.truncated === 0 && f.late > 0);
+  expect(bounded.delivered).toBeGreaterThan(0);
+  await expect(page.getByTestId('stream-codec')).not.toHaveText(embeddedCodec);
   await test.info().attach('streaming view', { body: await page.getByTestId('streaming-section').screenshot(), contentType: 'image/png' });
   expect(errors).toEqual([]);
 });

@@ -2,15 +2,16 @@
  * The codec worker's handlers on the real WASM build and a real clip (CMU 05_02): a clip's
  * session frees everything derived from it when the clip is replaced or released, answers
  * carry only buffers of their own (so the worker can move them to the page), a slow codec is
- * answered with a window preview whose figures follow, and the crowd
- * and streaming views encode once per setting with the codec the descriptors call embedded.
+ * answered with a window preview whose figures follow, and the crowd and streaming views
+ * encode once per setting with the codec the descriptors call embedded or error-bounded.
  */
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { beforeAll, describe, expect, it, vi } from 'vitest';
 import * as wasm from '../../wasm/pkg/mocap_codec.js';
 import type { ClipSource } from '../../web/src/codec/codec-protocol.ts';
-import { listCodecs, type CodecModule } from '../../web/src/codec/wasm-codec.ts';
+import { codecWith, listCodecs, type CodecModule } from '../../web/src/codec/wasm-codec.ts';
+import { boundLevel } from '../../web/src/codec/worker/crowd-scene.ts';
 import { ClipSessions } from '../../web/src/codec/worker/clip-session.ts';
 import { answerBuffers, handle, type WorkerState } from '../../web/src/codec/worker/handlers.ts';
 import { LoadedDatabase } from '../../web/src/codec/worker/loaded-database.ts';
@@ -81,9 +82,9 @@ describe.skipIf(!hasMocapData)("the codec worker's handlers on 05_02", () => {
     expect(next.cut).toBe(true);
     expect(next.stream.length).toBeLessThan(picture.stream.length);
 
-    const crowd = moveToPage(handle({ kind: 'crowd', clipKey: 'a', distances: [1, 8], totalKbps: 32 }, worker));
+    const crowd = moveToPage(handle({ kind: 'crowd', clipKey: 'a', distances: [1, 8], share: { by: 'rate', totalKbps: 32 } }, worker));
     expect(crowd.characters).toHaveLength(2);
-    expect(handle({ kind: 'crowd', clipKey: 'a', distances: [1, 8], totalKbps: 32 }, worker).characters[0].streamBytes).toBe(
+    expect(handle({ kind: 'crowd', clipKey: 'a', distances: [1, 8], share: { by: 'rate', totalKbps: 32 } }, worker).characters[0].streamBytes).toBe(
       crowd.characters[0].streamBytes,
     );
     handle({ kind: 'releaseClip', clipKey: 'a' }, worker);
@@ -117,15 +118,15 @@ describe.skipIf(!hasMocapData)("the codec worker's handlers on 05_02", () => {
     const worker = freshWorker({ ...module, encodeClip });
     handle({ kind: 'loadClip', clipKey: 'a', source }, worker);
     for (let i = 0; i < 2; i++) {
-      handle({ kind: 'crowd', clipKey: 'a', distances: [1, 4, 16], totalKbps: 32 }, worker);
-      handle({ kind: 'stream', clipKey: 'a', sourceKbps: 16, window: 64, link: LINK }, worker);
+      handle({ kind: 'crowd', clipKey: 'a', distances: [1, 4, 16], share: { by: 'rate', totalKbps: 32 } }, worker);
+      handle({ kind: 'stream', clipKey: 'a', source: { by: 'rate', kbps: 16 }, window: 64, link: LINK }, worker);
     }
     const embedded = listCodecs(module).find((c) => c.capabilities.embedded)?.name;
     expect(encodeClip.mock.calls.map(([, codec, params]) => [codec, params])).toEqual([
       [embedded, '{"kbps":32}'],
       [embedded, '{"kbps":16,"window":64}'],
     ]);
-    handle({ kind: 'crowd', clipKey: 'a', distances: [1], totalKbps: 24 }, worker);
+    handle({ kind: 'crowd', clipKey: 'a', distances: [1], share: { by: 'rate', totalKbps: 24 } }, worker);
     expect(encodeClip).toHaveBeenCalledTimes(3);
     handle({ kind: 'releaseClip', clipKey: 'a' }, worker);
 
@@ -133,7 +134,55 @@ describe.skipIf(!hasMocapData)("the codec worker's handlers on 05_02", () => {
     const unembedded = listCodecs(module).map((c) => ({ ...c, capabilities: { ...c.capabilities, embedded: false } }));
     const plain = freshWorker({ ...module, codecList: () => JSON.stringify(unembedded) });
     handle({ kind: 'loadClip', clipKey: 'a', source }, plain);
-    expect(() => handle({ kind: 'crowd', clipKey: 'a', distances: [1], totalKbps: 32 }, plain)).toThrow('no registered codec is embedded');
+    expect(() => handle({ kind: 'crowd', clipKey: 'a', distances: [1], share: { by: 'rate', totalKbps: 32 } }, plain)).toThrow('no registered codec is embedded');
     handle({ kind: 'releaseClip', clipKey: 'a' }, plain);
+  });
+
+  it('holds each crowd character within a bound in proportion to its distance, one encode per bound level', () => {
+    const encodeClip = vi.fn(module.encodeClip);
+    const worker = freshWorker({ ...module, encodeClip });
+    handle({ kind: 'loadClip', clipKey: 'a', source }, worker);
+    const share = { by: 'error', nearestCm: 0.5 } as const;
+    const crowd = handle({ kind: 'crowd', clipKey: 'a', distances: [2, 4, 8, 6], share }, worker);
+    const bounded = codecWith(module, 'errorBound', 'error-bounded');
+    expect(crowd.codec).toBe(bounded.name);
+    // 6 / 2 = 3 rounds down to the quarter octave 2^1.5: never looser than asked.
+    expect(crowd.characters.map((c) => c.boundCm)).toEqual([0.5, 1, 2, 0.5 * 2 ** 1.5]);
+    for (const c of crowd.characters) expect(c.errMaxCm).toBeLessThanOrEqual(c.boundCm!);
+    const [near, mid, far] = crowd.characters;
+    expect(near.kbps).toBeGreaterThan(mid.kbps);
+    expect(mid.kbps).toBeGreaterThan(far.kbps);
+    expect(far.errMeanCm).toBeGreaterThan(near.errMeanCm);
+    expect(encodeClip.mock.calls.map(([, codec, params]) => [codec, JSON.parse(params)])).toEqual(
+      [0.5, 1, 2, 0.5 * 2 ** 1.5].map((bound) => [bounded.name, { [bounded.knob]: bound }]),
+    );
+    // The camera stepping back (distances × 1.1, ratios kept) revisits every level: no encode.
+    handle({ kind: 'crowd', clipKey: 'a', distances: [2.2, 4.4, 8.8, 6.6], share }, worker);
+    expect(encodeClip).toHaveBeenCalledTimes(4);
+    // Another level is one encode more.
+    handle({ kind: 'crowd', clipKey: 'a', distances: [2, 4, 8, 5], share }, worker);
+    expect(encodeClip).toHaveBeenCalledTimes(5);
+    handle({ kind: 'releaseClip', clipKey: 'a' }, worker);
+
+    // Levels stay inside the knob's range, and a nearest bound below it is refused.
+    const knob = bounded.params.find((p) => p.name === bounded.knob)!;
+    if (knob.kind !== 'number') throw new Error('the bound is a number');
+    expect(boundLevel(bounded, 1, 1e6)).toBe(knob.max);
+    expect(() => boundLevel(bounded, knob.min / 2, 1)).toThrow(`must be at least ${knob.min}`);
+  });
+
+  it('streams the error-bounded codec whole: its packets are never cut', () => {
+    const worker = freshWorker();
+    handle({ kind: 'loadClip', clipKey: 'a', source }, worker);
+    const slow = { ...LINK, kbps: 2 };
+    const answer = handle({ kind: 'stream', clipKey: 'a', source: { by: 'error', boundCm: 1 }, window: 120, link: slow }, worker);
+    expect(answer.codec).toBe(codecWith(module, 'errorBound', 'error-bounded').name);
+    expect(answer.segments.some((s) => s.status === 'late')).toBe(true);
+    for (const s of answer.segments) expect(s.sentBytes === 0 || s.sentBytes === s.fullBytes).toBe(true);
+    expect(answer.segments.every((s) => s.frameCount === 120 || s === answer.segments.at(-1))).toBe(true);
+    const generous = handle({ kind: 'stream', clipKey: 'a', source: { by: 'error', boundCm: 1 }, window: 120, link: LINK }, worker);
+    expect(generous.segments.every((s) => s.status === 'delivered')).toBe(true);
+    expect(generous.errMaxCm).toBeLessThanOrEqual(1);
+    handle({ kind: 'releaseClip', clipKey: 'a' }, worker);
   });
 });

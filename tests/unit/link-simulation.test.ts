@@ -87,6 +87,18 @@ describe('simulateLink', () => {
     expect(outcomes[1]).toMatchObject({ status: 'truncated', sentBytes: 950 });
   });
 
+  it('sends a packet it cannot cut (not embedded) whole when it arrives in time, else not at all', () => {
+    // 1500-byte packets over 1000 bytes of link a second: two of every three go whole, each
+    // skipped one leaving its time to the next two.
+    const settings = link({ mode: 'fit', startupMs: 1100, minCutBytes: 0 });
+    const outcomes = simulateLink(packets(6, 1500), FPS, settings, false);
+    expect(outcomes.map((o) => o.status)).toEqual(['late', 'delivered', 'delivered', 'late', 'delivered', 'delivered']);
+    for (const o of outcomes) expect(o.sentBytes === 0 || o.sentBytes === o.fullBytes).toBe(true);
+    for (const o of outcomes.filter((o) => o.status === 'delivered')) expect(o.arrivalMs!).toBeLessThanOrEqual(o.deadlineMs);
+    // The same packets cut instead: every one on time, none whole.
+    expect(countByStatus(simulateLink(packets(6, 1500), FPS, settings)).truncated).toBe(6);
+  });
+
   it('jitter makes whole packets late at random (the same for a seed); the fit sender leaves room for it', () => {
     // At 8 kbit/s a 1000-byte packet takes its segment's second and arrives 150 ms before its
     // deadline, plus up to 300 ms of jitter: late about half the time.

@@ -15,7 +15,7 @@ const WAVELET: CodecDescription = {
   description: '',
   knob: 'alpha',
   knobScale: 'log',
-  capabilities: { embedded: false, needsDatabase: false, sequential: false },
+  capabilities: { embedded: false, needsDatabase: false, sequential: false, errorBound: false },
   params: [{ name: 'alpha', kind: 'number', default: 0.1, min: 0.001, max: 1, step: 0.001, integer: false, description: '' }],
 };
 const LOSSLESS: CodecDescription = {
@@ -23,7 +23,7 @@ const LOSSLESS: CodecDescription = {
   description: '',
   knob: 'segment',
   knobScale: 'log',
-  capabilities: { embedded: false, needsDatabase: false, sequential: false },
+  capabilities: { embedded: false, needsDatabase: false, sequential: false, errorBound: false },
   params: [{ name: 'segment', kind: 'number', default: 1024, min: 1, max: 65536, step: 1, integer: true, description: '' }],
 };
 

@@ -66,7 +66,7 @@ describe.skipIf(!hasMocapData)('streaming 05_02 over a simulated link', () => {
   it('plays the whole stream at a generous rate, and cuts packets, with more error, on slower links', () => {
     const reference = decodeStream(stream);
     const errorOf = (link: LinkSettings) => {
-      const reception = receiveOverLink(wasm, clip, stream, link);
+      const reception = receiveOverLink(wasm, clip, stream, link, true);
       reception.played.free();
       return reception;
     };
@@ -94,7 +94,7 @@ describe.skipIf(!hasMocapData)('streaming 05_02 over a simulated link', () => {
 
   it('whole packets on a slow link arrive late and are concealed, worse than cutting them', () => {
     const run = (link: LinkSettings) => {
-      const reception = receiveOverLink(wasm, clip, stream, link);
+      const reception = receiveOverLink(wasm, clip, stream, link, true);
       reception.played.free();
       return reception;
     };

@@ -44,8 +44,9 @@ describe('codec list', () => {
   it('tells each codec\'s capabilities and knob scale, as `mocap-codec codecs --json` does', () => {
     const codecs = JSON.parse(codecList()) as CodecDescription[];
     const capabilities = Object.fromEntries(codecs.map((c) => [c.name, c.capabilities]));
-    expect(capabilities.spiht).toEqual({ embedded: true, needsDatabase: false, sequential: false });
-    expect(capabilities.primitives).toEqual({ embedded: false, needsDatabase: true, sequential: true });
+    expect(capabilities.spiht).toEqual({ embedded: true, needsDatabase: false, sequential: false, errorBound: false });
+    expect(capabilities.primitives).toEqual({ embedded: false, needsDatabase: true, sequential: true, errorBound: false });
+    expect(capabilities.bounded).toEqual({ embedded: false, needsDatabase: false, sequential: false, errorBound: true });
     expect(codecs.find((c) => c.name === 'wavelet')?.knobScale).toBe('log');
     expect(existsSync(CLI), `${CLI} (built by \`cargo build --release\`)`).toBe(true);
     expect(JSON.parse(execFileSync(CLI, ['codecs', '--json'], { encoding: 'utf8' }))).toEqual(codecs);

@@ -169,5 +169,8 @@ mod tests {
         assert_eq!(spiht["capabilities"]["sequential"], false);
         assert_eq!(spiht["params"][0]["kind"], "number");
         assert_eq!(spiht["params"][0]["integer"], false);
+        let bounded = codecs.as_array().unwrap().iter().find(|c| c["name"] == "bounded").unwrap();
+        assert_eq!(bounded["capabilities"]["errorBound"], true);
+        assert_eq!(spiht["capabilities"]["errorBound"], false);
     }
 }

@@ -82,7 +82,7 @@ impl Codec for BoundedCodec {
             description: "CDF 9/7 per channel in one-second segments, steps scaled by limb reach, the step chosen in closed loop so that no joint of any frame moves further than the bound.",
             knob: "bound_cm",
             knob_scale: KnobScale::Log,
-            capabilities: Capabilities { embedded: false, needs_database: false, sequential: false },
+            capabilities: Capabilities { embedded: false, needs_database: false, sequential: false, error_bound: true },
             params: vec![
                 ParamSpec {
                     name: "bound_cm",

@@ -3,6 +3,10 @@
 //! of the character closest to the camera — so the front character's share is the largest
 //! and a character twice as far gets half as much.
 //!
+//! An error-bounded codec shares the scene the other way round ([`crowd_bounds`]): character k
+//! may be off by b_k = b_0 / I_k, so every character's error covers the same angle at the
+//! camera (the nearest exactly b_0) — a rate-free level of detail.
+//!
 //! Other importance terms (activity, occlusion, screen size; the thesis names them but did
 //! not study them) multiply I_k through [`Character::extra_importance`].
 
@@ -23,11 +27,8 @@ impl Character {
     }
 }
 
-/// Each character's share of `total` (any rate unit, e.g. kbit/s), in input order.
-pub fn crowd_budgets(characters: &[Character], total: f64) -> Result<Vec<f64>> {
-    if !(total.is_finite() && total >= 0.0) {
-        return Err(Error::parameter("total", format!("must be finite and ≥ 0, got {total}")));
-    }
+/// Each character's importance I_k (eq. 6.5 times its extra terms), checked.
+fn importances(characters: &[Character]) -> Result<Vec<f64>> {
     for (k, c) in characters.iter().enumerate() {
         if !(c.distance.is_finite() && c.distance > 0.0) {
             return Err(Error::parameter(
@@ -43,10 +44,30 @@ pub fn crowd_budgets(characters: &[Character], total: f64) -> Result<Vec<f64>> {
         }
     }
     let nearest = characters.iter().map(|c| c.distance).fold(f64::INFINITY, f64::min);
-    let importance: Vec<f64> =
-        characters.iter().map(|c| nearest / c.distance * c.extra_importance).collect();
+    Ok(characters.iter().map(|c| nearest / c.distance * c.extra_importance).collect())
+}
+
+/// Each character's share of `total` (any rate unit, e.g. kbit/s), in input order.
+pub fn crowd_budgets(characters: &[Character], total: f64) -> Result<Vec<f64>> {
+    if !(total.is_finite() && total >= 0.0) {
+        return Err(Error::parameter("total", format!("must be finite and ≥ 0, got {total}")));
+    }
+    let importance = importances(characters)?;
     let sum: f64 = importance.iter().sum();
     Ok(importance.iter().map(|i| if sum > 0.0 { i * total / sum } else { 0.0 }).collect())
+}
+
+/// Each character's error bound when a character of importance 1 (the nearest, without extra
+/// terms) gets `nearest_bound`:
+/// `nearest_bound / I_k`, in input order; infinite for a character of importance 0.
+pub fn crowd_bounds(characters: &[Character], nearest_bound: f64) -> Result<Vec<f64>> {
+    if !(nearest_bound.is_finite() && nearest_bound > 0.0) {
+        return Err(Error::parameter(
+            "bound",
+            format!("must be finite and positive, got {nearest_bound}"),
+        ));
+    }
+    Ok(importances(characters)?.iter().map(|i| nearest_bound / i).collect())
 }
 
 #[cfg(test)]
@@ -70,5 +91,21 @@ mod tests {
         assert_eq!(crowd_budgets(&[], 10.0).unwrap(), Vec::<f64>::new());
         assert!(crowd_budgets(&[Character::at(0.0)], 1.0).is_err());
         assert!(crowd_budgets(&[Character::at(1.0)], f64::NAN).is_err());
+    }
+
+    #[test]
+    fn bounds_grow_with_distance_so_the_error_covers_one_angle() {
+        let b = crowd_bounds(&[Character::at(4.0), Character::at(2.0), Character::at(6.0)], 0.5)
+            .unwrap();
+        for (got, want) in b.iter().zip([1.0, 0.5, 1.5]) {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+        let unimportant = Character { distance: 2.0, extra_importance: 0.0 };
+        assert_eq!(
+            crowd_bounds(&[Character::at(2.0), unimportant], 1.0).unwrap()[1],
+            f64::INFINITY
+        );
+        assert!(crowd_bounds(&[Character::at(1.0)], 0.0).is_err());
+        assert!(crowd_bounds(&[Character::at(-1.0)], 1.0).is_err());
     }
 }

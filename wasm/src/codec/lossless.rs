@@ -25,6 +25,7 @@ impl Codec for LosslessCodec {
                 embedded: false,
                 needs_database: false,
                 sequential: false,
+                error_bound: false,
             },
             params: vec![ParamSpec {
                 name: "segment",

@@ -48,6 +48,10 @@ pub struct Capabilities {
     pub needs_database: bool,
     /// Segments must be decoded in stream order, each once (see [`SegmentDecoder`]).
     pub sequential: bool,
+    /// The knob is a worst-error bound in cm: no decoded joint of any frame is further than
+    /// the knob's value from its original position. The crowd view holds each character's
+    /// on-screen error with it (`crowd::crowd_bounds`).
+    pub error_bound: bool,
 }
 
 /// How a knob's value follows a slider: `log` for knobs spanning decades, where most of the

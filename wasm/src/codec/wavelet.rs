@@ -75,7 +75,7 @@ impl Codec for WaveletCodec {
             description: "Thesis ch. 3: D4 wavelet per channel, coefficient budget by limb length × variation, linear quantisation, RLE + adaptive arithmetic coding.",
             knob: "alpha",
             knob_scale: KnobScale::Log,
-            capabilities: Capabilities { embedded: false, needs_database: false, sequential: false },
+            capabilities: Capabilities { embedded: false, needs_database: false, sequential: false, error_bound: false },
             params: vec![
                 ParamSpec {
                     name: "alpha",

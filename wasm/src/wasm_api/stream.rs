@@ -1,10 +1,11 @@
 //! Streaming bindings: a `StreamDecoder` that decodes segments as they arrive (memory bounded
-//! by one segment), and the crowd's sharing of one rate among characters.
+//! by one segment), and the crowd's sharing of one rate, or of one on-screen error, among
+//! characters.
 
 use super::clip::WasmClip;
 use super::{js_error, shared_resources};
 use crate::boundary::to_json;
-use crate::codec::stream;
+use crate::codec::{crowd, stream};
 use crate::error::Error;
 use crate::model::{self, Kinematics};
 use wasm_bindgen::prelude::*;
@@ -14,16 +15,29 @@ use wasm_bindgen::prelude::*;
 /// per-character kbit/s in the same order (the nearest gets the most).
 #[wasm_bindgen(js_name = crowdBudgets)]
 pub fn crowd_budgets(distances_json: &str, total_kbps: f64) -> Result<String, JsError> {
-    use crate::codec::crowd::{crowd_budgets, Character};
     let run = || {
-        let distances: Vec<f64> = serde_json::from_str(distances_json).map_err(|e| {
-            Error::parameter("distances", format!("not a JSON array of numbers: {e}"))
-        })?;
-        let characters: Vec<Character> = distances.into_iter().map(Character::at).collect();
-        let budgets = crowd_budgets(&characters, total_kbps)?;
+        let budgets = crowd::crowd_budgets(&characters(distances_json)?, total_kbps)?;
         to_json("crowd budgets", &budgets)
     };
     run().map_err(js_error)
+}
+
+/// Each character's error bound, in cm, when the nearest may be off by `nearest_cm`
+/// (`crowd::crowd_bounds`: proportional to distance): a JSON array in `distances_json`'s order.
+#[wasm_bindgen(js_name = crowdBounds)]
+pub fn crowd_bounds(distances_json: &str, nearest_cm: f64) -> Result<String, JsError> {
+    let run = || {
+        let bounds = crowd::crowd_bounds(&characters(distances_json)?, nearest_cm)?;
+        to_json("crowd bounds", &bounds)
+    };
+    run().map_err(js_error)
+}
+
+/// Characters at the distances of a JSON array of numbers.
+fn characters(distances_json: &str) -> Result<Vec<crowd::Character>, Error> {
+    let distances: Vec<f64> = serde_json::from_str(distances_json)
+        .map_err(|e| Error::parameter("distances", format!("not a JSON array of numbers: {e}")))?;
+    Ok(distances.into_iter().map(crowd::Character::at).collect())
 }
 
 /// Decodes a stream segment by segment as the segments arrive, with memory bounded by one

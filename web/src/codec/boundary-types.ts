@@ -58,7 +58,13 @@ needsDatabase: boolean,
 /**
  * Segments must be decoded in stream order, each once (see [`SegmentDecoder`]).
  */
-sequential: boolean, };
+sequential: boolean, 
+/**
+ * The knob is a worst-error bound in cm: no decoded joint of any frame is further than
+ * the knob's value from its original position. The crowd view holds each character's
+ * on-screen error with it (`crowd::crowd_bounds`).
+ */
+errorBound: boolean, };
 
 export type CodecInfo = { name: string, description: string, 
 /**

@@ -91,16 +91,13 @@ export type CodecRequestBody =
   | { kind: 'measure'; clipKey: string; codec: string; params: CodecParams; ofPicture?: boolean }
   /** BVH text of the clip's most recent `evaluate` or `decode` result (the decoded motion). */
   | { kind: 'exportDecodedBvh'; clipKey: string }
+  /** Crowd (thesis § 6.5): characters at `distances` (any one unit), each decoded from its `share` of the scene. */
+  | { kind: 'crowd'; clipKey: string; distances: number[]; share: CrowdShare }
   /**
-   * Crowd (thesis § 6.5): one encode of the clip at `totalKbps` by the embedded codec (`spiht`), shared among
-   * characters at `distances` by `crowdBudgets`, each cut to its share by `truncateStream`.
+   * Streaming view: the clip encoded as `source` says in segments of `window` frames, its segments
+   * sent as packets over the simulated `link`, decoded as they arrive.
    */
-  | { kind: 'crowd'; clipKey: string; distances: number[]; totalKbps: number }
-  /**
-   * Streaming view: one encode of the clip at `sourceKbps` by the embedded codec (`spiht`; segments of `window`
-   * frames), its segments sent as packets over the simulated `link`, decoded as they arrive.
-   */
-  | { kind: 'stream'; clipKey: string; sourceKbps: number; window: number; link: LinkSettings }
+  | { kind: 'stream'; clipKey: string; source: StreamSource; window: number; link: LinkSettings }
   /** Makes a database file (`mocap-codec db build`) the one every later codec call uses. */
   | { kind: 'loadPrimitiveDatabase'; bytes: Uint8Array }
   /**
@@ -110,6 +107,21 @@ export type CodecRequestBody =
   | { kind: 'buildPrimitiveDatabase'; training: ClipSource[] }
   /** The database in use, or null. */
   | { kind: 'primitiveDatabase' };
+
+/**
+ * How a crowd shares the scene. `rate`: `totalKbps` split by distance (`crowdBudgets`, eq. 6.4),
+ * each character a cut of one encode by the embedded codec. `error`: the error-bounded codec at
+ * `nearestCm` for the nearest character and proportionally more for the farther ones
+ * (`crowdBounds`), so every character's worst error covers the same angle at the camera.
+ */
+export type CrowdShare = { by: 'rate'; totalKbps: number } | { by: 'error'; nearestCm: number };
+
+/**
+ * The streaming view's source. `rate`: the embedded codec at `kbps`, whose packets the `fit`
+ * sender can cut. `error`: the error-bounded codec at `boundCm`, whose packets go whole or not
+ * at all.
+ */
+export type StreamSource = { by: 'rate'; kbps: number } | { by: 'error'; boundCm: number };
 
 export type CodecRequest = CodecRequestBody & { id: number; lane?: string };
 
@@ -163,13 +175,18 @@ export interface WindowFigures extends FrameWindow {
 export interface CrowdCharacter {
   kbps: number;
   streamBytes: number;
+  /** The error bound this character was encoded to (`error` shares), cm. */
+  boundCm?: number;
   errMeanCm: number;
-  /** Truncate + decode + bone data for this character, in the worker. */
+  errMaxCm: number;
+  /** (Truncate +) decode + bone data for this character, in the worker. */
   decodeMs: number;
   decoded: SkeletonMotion;
 }
 
 export interface CrowdAnswer {
+  /** The codec the characters were encoded with. */
+  codec: string;
   characters: CrowdCharacter[];
   /** Clip duration / mean per-character decode time: characters one core decodes in real time. */
   realTimeCharacters: number;
@@ -183,6 +200,8 @@ export interface StreamSegment extends PacketOutcome {
 }
 
 export interface StreamAnswer {
+  /** The codec the source was encoded with. */
+  codec: string;
   segments: StreamSegment[];
   /** Size of the encoded stream's motion (all payloads) as kbit/s. */
   sourceKbps: number;

@@ -1,15 +1,15 @@
 /**
- * The streaming view's sender and receiver on the WASM codec: a `spiht` stream's segments go
- * over the simulated link as packets (`simulateLink`); the ones on time are decoded as they
- * arrive (`StreamDecoder`; packets the sender cut with `truncateSegment` through
- * `decodeCutSegment`), the others concealed (`playoutSamples`). Used by the codec worker and,
- * unchanged, by the Node tests.
+ * The streaming view's sender and receiver on the WASM codec: a stream's segments go over the
+ * simulated link as packets (`simulateLink`); the ones on time are decoded as they arrive
+ * (`StreamDecoder`; packets the sender cut with `truncateSegment` through `decodeCutSegment`),
+ * the others concealed (`playoutSamples`). Used by the codec worker and, unchanged, by the
+ * Node tests.
  */
 import { isUsable, simulateLink, usableKbps, type LinkSettings } from '../playground/link-simulation.ts';
 import { playoutSamples, segmentErrorsCm } from '../playground/stream-playout.ts';
 import type { ErrorReport } from './boundary-types.ts';
-import type { StreamSegment } from './codec-protocol.ts';
-import type { CodecModule, WasmClip } from './wasm-codec.ts';
+import type { StreamSegment, StreamSource } from './codec-protocol.ts';
+import { codecWith, type CodecDescription, type CodecModule, type CodecParams, type WasmClip } from './wasm-codec.ts';
 
 export interface LinkReception {
   segments: StreamSegment[];
@@ -21,8 +21,24 @@ export interface LinkReception {
   errMaxCm: number;
 }
 
-/** `stream` (a `spiht` encode of `original`) received over `link`. */
-export function receiveOverLink(codec: CodecModule, original: WasmClip, stream: Uint8Array, link: LinkSettings): LinkReception {
+/**
+ * The codec and parameters of the streaming view's `source`, in segments of `window` frames of
+ * a clip at `fps`: the embedded codec at a rate, or the error-bounded codec at its bound.
+ */
+export function streamSource(module: CodecModule, source: StreamSource, window: number, fps: number): { codec: CodecDescription; params: CodecParams } {
+  if (source.by === 'rate') {
+    const codec = codecWith(module, 'embedded', 'embedded (cuttable without re-encoding)');
+    return { codec, params: { kbps: source.kbps, window } };
+  }
+  const codec = codecWith(module, 'errorBound', 'error-bounded (its knob a worst-error bound)');
+  return { codec, params: { [codec.knob]: source.boundCm, segment_seconds: window / fps } };
+}
+
+/**
+ * `stream` (an encode of `original`) received over `link`; `cuttable`: its codec is embedded,
+ * so the `fit` sender may cut packets.
+ */
+export function receiveOverLink(codec: CodecModule, original: WasmClip, stream: Uint8Array, link: LinkSettings, cuttable: boolean): LinkReception {
   const decoder = new codec.StreamDecoder(stream);
   try {
     const packets = Array.from({ length: decoder.segmentCount }, (_, i) => ({
@@ -30,7 +46,7 @@ export function receiveOverLink(codec: CodecModule, original: WasmClip, stream: 
       frameCount: decoder.segmentFrameCount(i)!,
       bytes: decoder.segmentLength(i)!,
     }));
-    const outcomes = simulateLink(packets, decoder.frameRate, link);
+    const outcomes = simulateLink(packets, decoder.frameRate, link, cuttable);
     const decoded = outcomes.map((outcome, i) => {
       if (!isUsable(outcome)) return undefined;
       if (outcome.status === 'truncated') return decoder.decodeCutSegment(i, codec.truncateSegment(stream, i, outcome.sentBytes));

@@ -3,7 +3,7 @@
  * generated types. Only the codec worker calls this, so the main thread never runs codec work.
  */
 import init, * as wasm from '../../../wasm/pkg/mocap_codec.js';
-import type { ClipSummary, CodecInfo, Params } from './boundary-types.ts';
+import type { Capabilities, ClipSummary, CodecInfo, Params } from './boundary-types.ts';
 
 export type CodecModule = typeof wasm;
 export type WasmClip = wasm.Clip;
@@ -30,6 +30,25 @@ export function loadCodecModule(): Promise<CodecModule> {
 
 export function listCodecs(module: CodecModule): CodecInfo[] {
   return JSON.parse(module.codecList()) as CodecInfo[];
+}
+
+/**
+ * The first registered codec with `capability`: views that need a kind of codec ask for it by
+ * what it can do, never by name. `what` describes the capability for the error.
+ */
+export function codecWith(module: CodecModule, capability: keyof Capabilities, what: string): CodecInfo {
+  const codec = listCodecs(module).find((c) => c.capabilities[capability]);
+  if (codec === undefined) throw new Error(`no registered codec is ${what}`);
+  return codec;
+}
+
+/** `use(clip)`, then frees the clip whatever happened. */
+export function freeAfter<T>(clip: WasmClip, use: (clip: WasmClip) => T): T {
+  try {
+    return use(clip);
+  } finally {
+    clip.free();
+  }
 }
 
 export function clipInfo(clip: WasmClip): ClipSummary {

@@ -6,9 +6,10 @@
  * random jitter after their last bit leaves the sender.
  *
  * Two senders: `whole` sends every packet in full, so on a slow link one late packet makes the
- * next ones late too; `fit` uses the embedded stream and cuts each packet to the bytes that
- * arrive by its deadline even with the worst jitter, skipping a packet that would keep fewer
- * than `minCutBytes`. Pure: no DOM, no codec.
+ * next ones late too; `fit` sends only what arrives by the packet's deadline even with the
+ * worst jitter. Packets of an embedded stream (`cuttable`) it cuts to those bytes, skipping a
+ * packet that would keep fewer than `minCutBytes`; other packets it sends whole or skips, so a
+ * packet that cannot make it leaves its time to the next. Pure: no DOM, no codec.
  */
 import { mulberry32 } from '../study/random.ts';
 
@@ -58,7 +59,7 @@ export function isUsable(outcome: PacketOutcome): boolean {
   return outcome.status === 'delivered' || outcome.status === 'truncated';
 }
 
-export function simulateLink(packets: readonly Packet[], fps: number, settings: LinkSettings): PacketOutcome[] {
+export function simulateLink(packets: readonly Packet[], fps: number, settings: LinkSettings, cuttable = true): PacketOutcome[] {
   const bitsPerMs = Math.max(settings.kbps, 1e-6);
   const random = mulberry32(settings.seed);
   let linkFreeMs = 0;
@@ -72,7 +73,7 @@ export function simulateLink(packets: readonly Packet[], fps: number, settings: 
     if (settings.mode === 'fit') {
       const marginMs = settings.latencyMs + Math.max(settings.jitterMs, 0);
       const budget = Math.floor(((deadlineMs - marginMs - sendStartMs) * bitsPerMs) / 8);
-      sentBytes = Math.min(packet.bytes, Math.max(budget, 0));
+      sentBytes = budget >= packet.bytes ? packet.bytes : cuttable ? Math.max(budget, 0) : 0;
     }
     const skipped = sentBytes < Math.min(settings.minCutBytes, packet.bytes) || (sentBytes === 0 && packet.bytes > 0);
     if (skipped) sentBytes = 0;

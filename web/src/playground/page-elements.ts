@@ -93,7 +93,9 @@ export function playgroundElements(root: Document) {
     crowd: {
       section: byTestId<HTMLDetailsElement>(root, 'crowd-section'),
       count: byTestId<HTMLInputElement>(root, 'crowd-count'),
+      share: byTestId<HTMLSelectElement>(root, 'crowd-share'),
       kbps: byTestId<HTMLInputElement>(root, 'crowd-kbps'),
+      bound: byTestId<HTMLInputElement>(root, 'crowd-bound'),
       start: byTestId<HTMLButtonElement>(root, 'crowd-start'),
       canvas: byTestId<HTMLCanvasElement>(root, 'crowd-canvas'),
       realTime: byTestId<HTMLElement>(root, 'crowd-realtime'),
@@ -101,7 +103,9 @@ export function playgroundElements(root: Document) {
     },
     streaming: {
       section: byTestId<HTMLDetailsElement>(root, 'streaming-section'),
+      source: byTestId<HTMLSelectElement>(root, 'stream-source'),
       sourceKbps: byTestId<HTMLInputElement>(root, 'stream-source-kbps'),
+      bound: byTestId<HTMLInputElement>(root, 'stream-bound'),
       window: byTestId<HTMLSelectElement>(root, 'stream-window'),
       mode: byTestId<HTMLSelectElement>(root, 'stream-mode'),
       linkKbps: byTestId<HTMLInputElement>(root, 'stream-link-kbps'),

@@ -36,6 +36,18 @@ export function asRigged(motion: SkeletonMotion): PlaygroundMotion {
 }
 
 /**
+ * Keeps visible only the inputs of `select`'s row marked `data-<key>="<the select's value>"`
+ * (the settings of the chosen kind), now and on every change.
+ */
+export function showInputsOfChoice(select: HTMLSelectElement, key: string): void {
+  const show = () => {
+    for (const element of select.parentElement!.querySelectorAll<HTMLElement>(`[data-${key}]`)) element.hidden = element.dataset[key] !== select.value;
+  };
+  select.addEventListener('change', show);
+  show();
+}
+
+/**
  * A panel that renders a second scene of the clip (crowd, streaming): started by its button,
  * stopped when its section closes, the clip changes or it is disposed, since a second scene
  * costs as much as the first.

@@ -1,16 +1,17 @@
 /**
- * The streaming panel: the loaded clip's `spiht` stream sent segment by segment over a
- * simulated link (`link-simulation.ts`) and decoded in the worker as it arrives. The motion as
+ * The streaming panel: the loaded clip's stream (the embedded codec at a rate, or the
+ * error-bounded codec at a bound) sent segment by segment over a simulated link
+ * (`link-simulation.ts`) and decoded in the worker as it arrives. The motion as
  * received plays beside the original (coloured by its error); a timeline shows each packet's
  * fate and each segment's error, and the figures say what rate arrived in time.
  */
 import { StaleRequestError, type CodecClient } from '../codec/codec-client.ts';
-import type { StreamAnswer } from '../codec/codec-protocol.ts';
+import type { StreamAnswer, StreamSource } from '../codec/codec-protocol.ts';
 import { ComparisonView } from '../viewer/comparison-view.ts';
 import { formatCm, formatKbps } from './figures.ts';
 import { countByStatus, type LinkSettings, type SenderMode } from './link-simulation.ts';
 import type { PlaygroundElements } from './page-elements.ts';
-import { asRigged, ScenePanel } from './panel.ts';
+import { asRigged, ScenePanel, showInputsOfChoice } from './panel.ts';
 import { ChartSlot } from './rd-plots.ts';
 import { showStreamTimeline } from './stream-timeline-plot.ts';
 
@@ -30,7 +31,8 @@ export class StreamingPanel extends ScenePanel {
   ) {
     super(ui.section, ui.start);
     this.chart = new ChartSlot(ui.plot);
-    const settings = [ui.sourceKbps, ui.window, ui.mode, ui.linkKbps, ui.loss, ui.latency, ui.jitter, ui.startup, ui.seed];
+    showInputsOfChoice(ui.source, 'source');
+    const settings = [ui.source, ui.sourceKbps, ui.bound, ui.window, ui.mode, ui.linkKbps, ui.loss, ui.latency, ui.jitter, ui.startup, ui.seed];
     for (const input of settings) input.addEventListener('change', () => this.request());
     // The link rate streams again while it is dragged; the worker drops superseded requests.
     ui.linkKbps.addEventListener('input', () => this.request());
@@ -76,11 +78,14 @@ export class StreamingPanel extends ScenePanel {
     this.ui.linkReadout.textContent = this.ui.linkKbps.value;
     const { view, clip } = this;
     if (view === undefined || clip === undefined) return;
-    const sourceKbps = Math.max(Number(this.ui.sourceKbps.value) || 16, 0.5);
+    const source: StreamSource =
+      this.ui.source.value === 'error'
+        ? { by: 'error', boundCm: Math.max(Number(this.ui.bound.value) || 1, 0.05) }
+        : { by: 'rate', kbps: Math.max(Number(this.ui.sourceKbps.value) || 16, 0.5) };
     const window = Number(this.ui.window.value) || 64;
     this.ui.summary.setAttribute('aria-busy', 'true');
     this.client
-      .call({ kind: 'stream', clipKey: clip.key, sourceKbps, window, link: this.link() }, 'stream')
+      .call({ kind: 'stream', clipKey: clip.key, source, window, link: this.link() }, 'stream')
       .then((answer) => {
         if (view !== this.view || clip !== this.clip) return;
         void view.replaceDecoded(asRigged(answer.played));
@@ -116,7 +121,9 @@ export class StreamingPanel extends ScenePanel {
       figure('stream-lost', String(counts.lost)),
       part(' lost. In time: '),
       figure('stream-usable-kbps', formatKbps(answer.usableKbps)),
-      part(` of a ${formatKbps(answer.sourceKbps)} stream. Error as played: mean `),
+      part(` of a ${formatKbps(answer.sourceKbps)} `),
+      figure('stream-codec', answer.codec),
+      part(' stream. Error as played: mean '),
       figure('stream-err-mean', formatCm(answer.errMeanCm)),
       part(', max '),
       figure('stream-err-max', formatCm(answer.errMaxCm)),

@@ -259,6 +259,7 @@ fn codecs(json: bool) -> Result<()> {
             (c.embedded, "embedded"),
             (c.needs_database, "needs a database"),
             (c.sequential, "sequential"),
+            (c.error_bound, "knob is a worst-error bound"),
         ];
         let flags: Vec<&str> = flags.iter().filter(|(on, _)| *on).map(|(_, name)| *name).collect();
         println!(

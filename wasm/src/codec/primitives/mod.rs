@@ -87,7 +87,7 @@ impl Codec for PrimitivesCodec {
             description: "Thesis ch. 5: per-joint motion-primitive database (k-means++ in quaternion space) + wavelet-coded differences within one perceptual threshold Et. Needs a primitive database.",
             knob: "et",
             knob_scale: KnobScale::Log,
-            capabilities: Capabilities { embedded: false, needs_database: true, sequential: true },
+            capabilities: Capabilities { embedded: false, needs_database: true, sequential: true, error_bound: false },
             params: vec![
                 ParamSpec {
                     name: "et",

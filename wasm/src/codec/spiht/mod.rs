@@ -67,7 +67,7 @@ impl Codec for SpihtCodec {
             description: "Thesis ch. 6: CDF 9/7 wavelet per channel, 1-D SPIHT, bits shared by perceptual channel scores; exact rate, embedded (truncatable) segments.",
             knob: "cr",
             knob_scale: KnobScale::Log,
-            capabilities: Capabilities { embedded: true, needs_database: false, sequential: false },
+            capabilities: Capabilities { embedded: true, needs_database: false, sequential: false, error_bound: false },
             params: vec![
                 ParamSpec { name: "cr", kind: number(40.0, 1.0, 2000.0, 1.0, false), description: "Target compression ratio (raw f32 size / stream without skeleton); ignored when kbps > 0." },
                 ParamSpec { name: "kbps", kind: number(0.0, 0.0, 100000.0, 0.5, false), description: "Target bitrate in kbit/s of motion (0 = use cr)." },

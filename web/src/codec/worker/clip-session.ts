@@ -11,6 +11,12 @@ import { WindowPreviews, type WindowDecode } from '../window-preview.ts';
 /** The views that encode the clip once and reuse that stream while their settings stay. */
 export type SourcePurpose = 'crowd' | 'streaming';
 
+/**
+ * Streams kept per purpose, newest used last: an error-bounded crowd encodes once per bound
+ * level and moving the camera mostly revisits levels (at most 12 characters, so 12 levels).
+ */
+const SOURCES_KEPT = 12;
+
 /** A `decode`'s parameters, stream and timings, so a `measure` of its picture need not encode again. */
 export interface DecodedPicture {
   params: CodecParams;
@@ -24,7 +30,7 @@ export class ClipSession {
   private decoded: WasmClip | undefined;
   /** The newest window preview, when it came after the newest whole-clip decode: its figures are asked next. */
   private window: WindowDecode | undefined;
-  private readonly sources = new Map<SourcePurpose, { settings: string; stream: Uint8Array }>();
+  private readonly sources = new Map<SourcePurpose, Map<string, Uint8Array>>();
   // The helpers below are keyed by clip; each session has its own, holding this clip only.
   private readonly cuts = new EmbeddedCuts();
   private readonly pictures = new DecodedFigures();
@@ -98,15 +104,16 @@ export class ClipSession {
     return this.decoded.toBvh();
   }
 
-  /** The clip encoded with `codec` and `params` for `purpose`, encoded again only when those change. */
+  /** The clip encoded with `codec` and `params` for `purpose`; one of the last `SOURCES_KEPT` such encodes when it is kept. */
   sourceStream(purpose: SourcePurpose, module: CodecModule, codec: string, params: CodecParams): Uint8Array {
     const settings = JSON.stringify({ codec, params });
-    let source = this.sources.get(purpose);
-    if (source?.settings !== settings) {
-      source = { settings, stream: module.encodeClip(this.clip, codec, JSON.stringify(params)) };
-      this.sources.set(purpose, source);
-    }
-    return source.stream;
+    let kept = this.sources.get(purpose);
+    if (kept === undefined) this.sources.set(purpose, (kept = new Map()));
+    const stream = kept.get(settings) ?? module.encodeClip(this.clip, codec, JSON.stringify(params));
+    kept.delete(settings);
+    kept.set(settings, stream);
+    if (kept.size > SOURCES_KEPT) kept.delete(kept.keys().next().value!);
+    return stream;
   }
 }
 

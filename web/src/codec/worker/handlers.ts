@@ -2,10 +2,10 @@
  * The worker's answer to each request kind. The table is typed by the protocol's answer map,
  * so the compiler checks every answer here, not only where the page reads it.
  */
-import { listCodecs, type CodecModule, type EvaluationReport, type WasmClip } from '../wasm-codec.ts';
-import type { ErrorReport } from '../boundary-types.ts';
-import type { BitAllocation, BlendTransition, CodecAnswers, CodecRequestKind, CodecRequestOf, CrowdCharacter } from '../codec-protocol.ts';
-import { receiveOverLink } from '../stream-over-link.ts';
+import { freeAfter, listCodecs, type CodecModule, type EvaluationReport } from '../wasm-codec.ts';
+import type { BitAllocation, BlendTransition, CodecAnswers, CodecRequestKind, CodecRequestOf } from '../codec-protocol.ts';
+import { receiveOverLink, streamSource } from '../stream-over-link.ts';
+import { crowdScene } from './crowd-scene.ts';
 import { decodeStreamWindow, decodeWindow } from '../window-preview.ts';
 import { parseClip, skeletonMotion } from './clip-conversion.ts';
 import type { ClipSessions } from './clip-session.ts';
@@ -89,34 +89,16 @@ const handlers: { [K in CodecRequestKind]: Handler<K> } = {
     }
   },
   exportDecodedBvh: ({ clipKey }, { clips }) => clips.get(clipKey).decodedBvh(),
-  crowd: ({ clipKey, distances, totalKbps }, { module, clips }) => {
+  crowd: ({ clipKey, distances, share }, { module, clips }) => crowdScene(module, clips.get(clipKey), distances, share),
+  stream: ({ clipKey, source, window, link }, { module, clips }) => {
     const session = clips.get(clipKey);
-    const { clip } = session;
-    // Every share is at most the total, so one encode at the total serves every character.
-    const master = session.sourceStream('crowd', module, embeddedCodec(module), { kbps: totalKbps });
-    const budgets = JSON.parse(module.crowdBudgets(JSON.stringify(distances), totalKbps)) as number[];
-    const characters = budgets.map((kbps): CrowdCharacter => {
-      const started = performance.now();
-      const stream = module.truncateStream(master, kbps);
-      return freeAfter(module.decodeStream(stream), (decodedClip) => {
-        const decoded = skeletonMotion(decodedClip, true);
-        const decodeMs = performance.now() - started;
-        const errors = JSON.parse(clip.errorAgainst(decodedClip)) as ErrorReport;
-        return { kbps, streamBytes: stream.length, errMeanCm: errors.pos_err_mean_cm, decodeMs, decoded };
-      });
-    });
-    const meanDecodeMs = characters.reduce((sum, c) => sum + c.decodeMs, 0) / Math.max(characters.length, 1);
-    const durationMs = (clip.frameCount / clip.frameRate) * 1000;
-    return { characters, realTimeCharacters: Math.floor(durationMs / meanDecodeMs) };
-  },
-  stream: ({ clipKey, sourceKbps, window, link }, { module, clips }) => {
-    const session = clips.get(clipKey);
-    const source = session.sourceStream('streaming', module, embeddedCodec(module), { kbps: sourceKbps, window });
+    const { codec, params } = streamSource(module, source, window, session.clip.frameRate);
+    const stream = session.sourceStream('streaming', module, codec.name, params);
     const started = performance.now();
-    const { played, ...reception } = receiveOverLink(module, session.clip, source, link);
+    const { played, ...reception } = receiveOverLink(module, session.clip, stream, link, codec.capabilities.embedded);
     return freeAfter(played, (playedClip) => {
       const motion = skeletonMotion(playedClip, true);
-      return { ...reception, decodeMs: performance.now() - started, played: motion };
+      return { codec: codec.name, ...reception, decodeMs: performance.now() - started, played: motion };
     });
   },
   loadPrimitiveDatabase: ({ bytes }, { module, database }) => database.load(module, bytes),
@@ -144,20 +126,4 @@ export function answerBuffers(answer: unknown): ArrayBuffer[] {
   };
   visit(answer);
   return [...found];
-}
-
-/** The crowd and streaming views need cuts of a stream, so they encode with the embedded codec. */
-function embeddedCodec(module: CodecModule): string {
-  const codec = listCodecs(module).find((c) => c.capabilities.embedded);
-  if (codec === undefined) throw new Error('no registered codec is embedded (cuttable without re-encoding)');
-  return codec.name;
-}
-
-/** `use(clip)`, then frees the clip whatever happened. */
-function freeAfter<T>(clip: WasmClip, use: (clip: WasmClip) => T): T {
-  try {
-    return use(clip);
-  } finally {
-    clip.free();
-  }
 }
