@@ -64,3 +64,16 @@ fn the_same_bvh_with_its_unit_given_has_no_warning() {
     let eval = mocap_codec(&["eval", args[1], "--unit-cm", "100", "--codec", "lossless"]);
     assert!(!text(&eval.stderr).contains("warning"), "{}", text(&eval.stderr));
 }
+
+#[test]
+fn a_reader_that_goes_away_ends_the_command_quietly() {
+    // `… | true`: the reader has exited long before the command writes, so every write fails
+    // with a closed pipe. `println!` would panic there; the command is to stop with status 0
+    // and nothing on standard error, as Unix tools do.
+    let script = r#"{ sleep 0.3; "$0" codecs; echo "status $?" >&2; } | true"#;
+    let output = Command::new("sh")
+        .args(["-c", script, env!("CARGO_BIN_EXE_mocap-codec")])
+        .output()
+        .unwrap();
+    assert_eq!(text(&output.stderr), "status 0\n");
+}

@@ -105,15 +105,15 @@ fn info(path: &Path, json: bool) -> Result<()> {
         "joints": database.joints.iter().map(|j| serde_json::json!({"name": j.name, "primitives": j.primitives.len()})).collect::<Vec<_>>(),
     });
     if json {
-        println!("{summary}");
+        say!("{summary}");
     } else {
-        println!(
+        say!(
             "database {:08x} ({} bytes), trained on {}",
             database.id,
             database.file_bytes,
             database.training.join(", ")
         );
-        println!(
+        say!(
             "segments ≤ {} frames; K {}..={}, target error {} rad, seed {}",
             s.segmentation.max_frames,
             s.kmeans.k_min,
@@ -122,7 +122,7 @@ fn info(path: &Path, json: bool) -> Result<()> {
             s.kmeans.seed
         );
         for joint in &database.joints {
-            println!("{:>14}: {:>3} primitives", joint.name, joint.primitives.len());
+            say!("{:>14}: {:>3} primitives", joint.name, joint.primitives.len());
         }
     }
     Ok(())
@@ -130,13 +130,17 @@ fn info(path: &Path, json: bool) -> Result<()> {
 
 /// After an `eval` table: the total CR when the database is counted as sent with these clips
 /// (the thesis reports it apart; a client that already holds it pays nothing).
-pub fn print_cr_with_database(reports: &[mocap_codec::eval::EvalReport], database_bytes: usize) {
+pub fn print_cr_with_database(
+    reports: &[mocap_codec::eval::EvalReport],
+    database_bytes: usize,
+) -> Result<()> {
     let raw: u64 = reports.iter().map(|r| r.raw_bytes).sum();
     let payload: u64 = reports.iter().map(|r| r.payload_bytes).sum();
     let with = payload + database_bytes as u64;
-    println!(
+    say!(
         "primitive database: {database_bytes} bytes; CR {:.1}:1 without it, {:.1}:1 with it sent once for these clips",
         raw as f64 / payload.max(1) as f64,
         raw as f64 / with.max(1) as f64
     );
+    Ok(())
 }

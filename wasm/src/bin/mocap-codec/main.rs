@@ -14,9 +14,18 @@ use mocap_codec::{Error, Result};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// `println!` that returns [`output::line`]'s error from the enclosing function instead of
+/// panicking when standard output has closed.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        crate::output::line(format_args!($($arg)*))?
+    };
+}
+
 mod blend;
 mod clip_metadata;
 mod db;
+mod output;
 mod sweep;
 mod truncate;
 
@@ -144,6 +153,7 @@ fn main() -> ExitCode {
     std::panic::set_hook(Box::new(|info| eprintln!("mocap-codec: internal error: {info}")));
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(error) if output::is_closed(&error) => ExitCode::SUCCESS,
         Err(error) => {
             eprintln!("mocap-codec: error: {error}");
             ExitCode::FAILURE
@@ -171,19 +181,19 @@ fn run(cli: Cli) -> Result<()> {
                 let clip = load(input, &input_options)?;
                 let report = evaluate(&clip, &codec.codec, &params, &resources)?.report;
                 if json {
-                    println!("{}", to_json("evaluation report", &report)?);
+                    say!("{}", to_json("evaluation report", &report)?);
                 }
                 reports.push(report);
             }
             if !json {
-                print_eval_table(&reports);
+                print_eval_table(&reports)?;
                 for report in &reports {
                     if let Some(warning) = &report.unit_warning {
                         eprintln!("mocap-codec: warning: {}: {warning}", report.clip);
                     }
                 }
                 if let Some(database) = &resources.primitive_database {
-                    db::print_cr_with_database(&reports, database.file_bytes);
+                    db::print_cr_with_database(&reports, database.file_bytes)?;
                 }
             }
             Ok(())
@@ -201,7 +211,7 @@ fn run(cli: Cli) -> Result<()> {
                 &range,
                 &codec.resources()?,
             )?;
-            sweep::print(&rows, &range.name, csv);
+            sweep::print(&rows, &range.name, csv)?;
             Ok(())
         }
     }
@@ -234,12 +244,12 @@ fn load(path: &Path, options: &InputOptions) -> Result<mocap_codec::model::Clip>
 fn info(input: &Path, options: &InputOptions, json: bool) -> Result<()> {
     let summary = ClipSummary::of(&load(input, options)?);
     if json {
-        println!("{}", to_json("clip summary", &summary)?);
+        say!("{}", to_json("clip summary", &summary)?);
     } else if let Ok(serde_json::Value::Object(object)) = serde_json::to_value(&summary) {
         for (key, value) in object {
             // An absent warning is left out rather than printed as `null`.
             if !value.is_null() {
-                println!("{key:>14}: {value}");
+                say!("{key:>14}: {value}");
             }
         }
     }
@@ -250,7 +260,7 @@ fn info(input: &Path, options: &InputOptions, json: bool) -> Result<()> {
 fn codecs(json: bool) -> Result<()> {
     let infos = registry().map(|c| c.info());
     if json {
-        println!("{}", to_json("codec list", &infos)?);
+        say!("{}", to_json("codec list", &infos)?);
         return Ok(());
     }
     for info in &infos {
@@ -262,11 +272,7 @@ fn codecs(json: bool) -> Result<()> {
             (c.error_bound, "knob is a worst-error bound"),
         ];
         let flags: Vec<&str> = flags.iter().filter(|(on, _)| *on).map(|(_, name)| *name).collect();
-        println!(
-            "{} ({})",
-            info.name,
-            if flags.is_empty() { "-".into() } else { flags.join(", ") }
-        );
+        say!("{} ({})", info.name, if flags.is_empty() { "-".into() } else { flags.join(", ") });
         for p in &info.params {
             let range = match &p.kind {
                 ParamKind::Number { default, min, max, step, integer } => {
@@ -282,7 +288,7 @@ fn codecs(json: bool) -> Result<()> {
             } else {
                 String::new()
             };
-            println!("  {:<12} {range}{knob}", p.name);
+            say!("  {:<12} {range}{knob}", p.name);
         }
     }
     Ok(())
@@ -315,13 +321,20 @@ fn key_values(items: &[String]) -> Result<Vec<(String, String)>> {
         .collect()
 }
 
-fn print_eval_table(reports: &[EvalReport]) {
-    println!(
+fn print_eval_table(reports: &[EvalReport]) -> Result<()> {
+    say!(
         "{:<16} {:>7} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10}",
-        "clip", "frames", "CR", "kbit/s", "mean cm", "max cm", "vtx max", "enc µs/f"
+        "clip",
+        "frames",
+        "CR",
+        "kbit/s",
+        "mean cm",
+        "max cm",
+        "vtx max",
+        "enc µs/f"
     );
     for r in reports {
-        println!(
+        say!(
             "{:<16} {:>7} {:>8.1}:1 {:>9.2} {:>10.3} {:>10.3} {:>10.3} {:>10.2}",
             r.clip,
             r.frames,
@@ -335,11 +348,17 @@ fn print_eval_table(reports: &[EvalReport]) {
     }
     if reports.len() > 1 {
         let total = Totals::of(reports);
-        println!(
+        say!(
             "{:<16} {:>7} {:>8.1}:1 {:>9} {:>10.3} {:>10.3}",
-            "TOTAL", total.frames, total.cr, "", total.pos_err_mean_cm, total.pos_err_max_cm
+            "TOTAL",
+            total.frames,
+            total.cr,
+            "",
+            total.pos_err_mean_cm,
+            total.pos_err_max_cm
         );
     }
+    Ok(())
 }
 
 fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {

@@ -80,13 +80,20 @@ pub fn run(
     Ok(rows)
 }
 
-pub fn print(rows: &[Row], name: &str, csv: bool) {
+pub fn print(rows: &[Row], name: &str, csv: bool) -> Result<()> {
     if csv {
-        println!("clip,{name},frames,payload_bytes,cr,kbps,pos_err_mean_cm,pos_err_max_cm,vtx_err_max_cm,rot_err_mean_deg");
+        say!("clip,{name},frames,payload_bytes,cr,kbps,pos_err_mean_cm,pos_err_max_cm,vtx_err_max_cm,rot_err_mean_deg");
     } else {
-        println!(
+        say!(
             "{:<14} {:>9} {:>8} {:>10} {:>9} {:>9} {:>9} {:>9}",
-            "clip", name, "frames", "CR", "kbit/s", "mean cm", "max cm", "vtx cm"
+            "clip",
+            name,
+            "frames",
+            "CR",
+            "kbit/s",
+            "mean cm",
+            "max cm",
+            "vtx cm"
         );
     }
     for row in rows {
@@ -94,7 +101,7 @@ pub fn print(rows: &[Row], name: &str, csv: bool) {
         let rot =
             row.report.as_ref().map(|r| format!("{:.4}", r.rot_err_mean_deg)).unwrap_or_default();
         if csv {
-            println!(
+            say!(
                 "{},{},{},{},{:.3},{:.3},{:.4},{:.4},{:.4},{}",
                 row.clip,
                 row.value,
@@ -108,7 +115,7 @@ pub fn print(rows: &[Row], name: &str, csv: bool) {
                 rot
             );
         } else {
-            println!(
+            say!(
                 "{:<14} {:>9} {:>8} {:>8.1}:1 {:>9.2} {:>9.3} {:>9.3} {:>9.3}",
                 row.clip,
                 row.value,
@@ -121,4 +128,5 @@ pub fn print(rows: &[Row], name: &str, csv: bool) {
             );
         }
     }
+    Ok(())
 }
