@@ -178,7 +178,7 @@ export async function fetchInto(dir: string, plan: readonly PlannedFile[], onEve
 /**
  * `MANIFEST.md` of the fetched folder: where each file came from, what it parsed to, and CMU's
  * terms. Same columns as ../shared/mocap/MANIFEST.md, whose table the Rust tests read
- * (wasm/tests/parse_real_clips.rs), so a fetched folder serves them too.
+ * (wasm/tests/integration/parse_real_clips.rs), so a fetched folder serves them too.
  */
 async function writeManifest(dir: string, plan: readonly PlannedFile[], checked: ReadonlyMap<string, FileFacts>): Promise<void> {
   if (checked.size === 0) return;

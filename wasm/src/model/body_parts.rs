@@ -16,7 +16,7 @@
 //!
 //! On every skeleton of the shared CMU clips (ASF/AMC, cgspeed MotionBuilder and 3ds Max BVH,
 //! DAZ BVH) names alone place every chain top, and the legs by name are exactly the joints the
-//! geometry rule puts below the root (checked by `tests/parse_real_clips.rs`). On a skeleton
+//! geometry rule puts below the root (checked by `tests/integration/parse_real_clips.rs`). On a skeleton
 //! whose names match nothing, rules 3 and 4 make every chain hanging below the root legs and
 //! everything else torso, which is the geometric split the `primitives` codec always used.
 

@@ -2,7 +2,7 @@
 //! behaviour of `wavelet` (thesis ch. 3), and the contract every registered codec meets
 //! (round trip, typed errors on damaged streams).
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

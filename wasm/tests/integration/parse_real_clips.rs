@@ -3,7 +3,7 @@
 //! bit-exact round trips, the ASF → BVH converter, typed errors for broken files, and
 //! property tests that no text makes a parser panic.
 
-mod common;
+use crate::common;
 
 use common::{all_shared_clips, data_dir, load_shared_clip};
 use mocap_codec::model::{body_parts, BodyPart, Clip, Kinematics, Skeleton};
@@ -100,8 +100,10 @@ fn reference_deviation(clip_rel: &str, csv_rel: &str) -> f64 {
     let mut worst = 0.0f64;
     let mut points = 0;
     let mut per_frame: HashMap<usize, usize> = HashMap::new();
-    let csv = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/fk-reference").join(csv_rel))
-        .unwrap_or_else(|e| panic!("{csv_rel}: {e}"));
+    let csv = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/fk-reference").join(csv_rel),
+    )
+    .unwrap_or_else(|e| panic!("{csv_rel}: {e}"));
     for line in csv.lines().skip(1) {
         let cells: Vec<&str> = line.split(',').collect();
         let frame: usize = cells[0].parse().expect("frame");

@@ -2,9 +2,9 @@
 //! clips, with a database trained on 02_02 and 61_04 (the thesis's training clips we have).
 //!
 //! The tables (`--nocapture`) are the figures quoted in the report:
-//! `cargo test --release --test primitives_real_clips -- --nocapture`.
+//! `cargo test --release --test integration primitives_real_clips -- --nocapture`.
 
-mod common;
+use crate::common;
 
 use mocap_codec::bitstream::container::{read_index, read_segment};
 use mocap_codec::blend::{blend, BlendOptions};

@@ -2,7 +2,7 @@
 //! account for the payload, the container for the rest, the bits follow the perceptual scores,
 //! and a truncated (embedded) stream never gives a channel more bits than the whole stream.
 
-mod common;
+use crate::common;
 
 use mocap_codec::bitstream::container::size_report;
 use mocap_codec::codec::spiht::budget::RateTarget;

@@ -3,7 +3,7 @@
 //! cut, `decode_cut_segment` decodes it, more bytes never raise the error, and damaged or
 //! cut packets give samples or typed errors, never a panic.
 
-mod common;
+use crate::common;
 
 use mocap_codec::bitstream::container::read_container;
 use mocap_codec::codec::spiht::budget::RateTarget;

@@ -2,7 +2,7 @@
 //! per-segment budgets, embedded truncation, streaming decode, perceptual allocation on the
 //! legs, and typed errors on damaged streams.
 
-mod common;
+use crate::common;
 
 use mocap_codec::bitstream::container::read_container;
 use mocap_codec::codec::spiht::budget::{segment_budgets, RateTarget};

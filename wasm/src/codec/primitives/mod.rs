@@ -22,7 +22,7 @@
 //! Joints are matched to the database by name. A joint without primitives (27 of the 31 of a
 //! cgspeed BVH skeleton, whose names differ from CMU's ASF names) is coded against the
 //! per-segment constant base alone — residual-only coding; it still meets its threshold
-//! (measured in `tests/primitives_real_clips.rs`: 131_01 38.3:1, 94_01 37.9:1 at Et = 0.01).
+//! (measured in `tests/integration/primitives_real_clips.rs`: 131_01 38.3:1, 94_01 37.9:1 at Et = 0.01).
 //! The codec fails only when no database is given at all, or a different one than the
 //! stream was encoded with (the stream stores the database's crc32).
 //!

@@ -16,7 +16,7 @@
 //! The projection can move a decoded rotation by up to its own distance from the joint's DOF
 //! manifold. The primitive codec measures every joint's error *after* projection and f32
 //! rounding, so the thresholds hold for what is decoded; the projection's cost shows up as
-//! extra residual bits (measured in `tests/primitives_real_clips.rs`,
+//! extra residual bits (measured in `tests/integration/primitives_real_clips.rs`,
 //! `projection_error_of_reduced_dof_joints`).
 
 use super::slerp::{align_signs, distance};

@@ -19,7 +19,7 @@
 //!   parameter-blob layout version ([`super::settings`]).
 //! - **Meaning**: every threshold is met on the decoded output (after projection onto the
 //!   joint's DOFs and f32 rounding) in every segment, unless `smooth=1` bends segment starts
-//!   afterwards (`tests/primitives_real_clips.rs` checks it).
+//!   afterwards (`tests/integration/primitives_real_clips.rs` checks it).
 
 use super::quaternion_motion::RotatingJoint;
 use crate::model::{body_parts, BodyPart, Skeleton};

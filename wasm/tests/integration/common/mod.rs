@@ -3,7 +3,6 @@
 //! The data lives outside the repo (never copy it in): `MOCAP_DATA_DIR`, or
 //! `<repo>/../shared/mocap` by default. Missing data is a test failure everywhere, not a skip,
 //! so a green run always means the real clips were checked.
-#![allow(dead_code)] // each test crate uses a different subset
 
 use mocap_codec::codec::{codec_by_name, stream, Resources};
 use mocap_codec::model::Clip;
