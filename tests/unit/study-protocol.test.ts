@@ -48,19 +48,26 @@ describe('protocol files', () => {
     expect(result.protocol.stimuli.params).toEqual({ upper_ratio: 2, limb_scaling: 1 });
   });
 
-  it('fixed codec params are parameters the codec declares, within its range', () => {
+  it('the knob and every codec param, fixed or a case\'s, are parameters the codec declares, within its range', () => {
     initSync({ module: readFileSync(path.resolve(__dirname, '../../wasm/pkg/mocap_codec_bg.wasm')) });
     const codecs = JSON.parse(codecList()) as CodecDescription[];
     for (const file of files) {
-      const { codec, params } = read(file).stimuli;
-      const declared = codecs.find((c) => c.name === codec)!.params;
-      for (const [name, value] of Object.entries(params ?? {})) {
-        const spec = declared.find((p) => p.name === name);
-        expect(spec, `${file}: ${codec} has no parameter ${name}`).toBeDefined();
-        expect(typeof value, `${file}: ${name}`).toBe(spec!.kind === 'number' ? 'number' : 'string');
-        if (spec!.kind === 'number') {
-          expect(value as number, `${file}: ${name}`).toBeGreaterThanOrEqual(spec!.min!);
-          expect(value as number, `${file}: ${name}`).toBeLessThanOrEqual(spec!.max!);
+      const { stimuli, procedure } = read(file);
+      const declared = codecs.find((c) => c.name === stimuli.codec)?.params;
+      expect(declared, `${file}: no codec ${stimuli.codec}`).toBeDefined();
+      expect(declared!.map((p) => p.name), `${file}: knob`).toContain(stimuli.knob);
+      const cases: Array<{ params?: Record<string, unknown> }> = procedure.cases ?? [];
+      for (const params of [stimuli.params, ...cases.map((c) => c.params)]) {
+        for (const [name, value] of Object.entries(params ?? {})) {
+          const spec = declared!.find((p) => p.name === name);
+          expect(spec, `${file}: ${stimuli.codec} has no parameter ${name}`).toBeDefined();
+          expect(typeof value, `${file}: ${name}`).toBe(spec!.kind === 'number' ? 'number' : 'string');
+          if (spec!.kind === 'number') {
+            expect(value as number, `${file}: ${name}`).toBeGreaterThanOrEqual(spec!.min);
+            expect(value as number, `${file}: ${name}`).toBeLessThanOrEqual(spec!.max);
+          } else {
+            expect(spec!.choices, `${file}: ${name}`).toContain(value);
+          }
         }
       }
     }

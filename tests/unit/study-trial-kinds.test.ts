@@ -23,6 +23,7 @@ const expected: Record<string, string> = {
   '2afc-staircase-et-limb-scaling.json': '2afc',
   '2afc-staircase-et-vs-limb-scaling.json': '2afc',
   'dscqs-spiht.json': 'dscqs',
+  'dscqs-bounded-weighting.json': 'dscqs',
   'rating-wavelet.json': 'rating',
   'crowd-distance.json': 'crowd',
 };
