@@ -144,7 +144,7 @@ describe.skipIf(!hasMocapData)("the codec worker's handlers on 05_02", () => {
     handle({ kind: 'loadClip', clipKey: 'a', source }, worker);
     const share = { by: 'error', nearestCm: 0.5 } as const;
     const crowd = handle({ kind: 'crowd', clipKey: 'a', distances: [2, 4, 8, 6], share }, worker);
-    const bounded = codecWith(module, 'errorBound', 'error-bounded');
+    const bounded = codecWith(module, 'errorBound');
     expect(crowd.codec).toBe(bounded.name);
     // 6 / 2 = 3 rounds down to the quarter octave 2^1.5: never looser than asked.
     expect(crowd.characters.map((c) => c.boundCm)).toEqual([0.5, 1, 2, 0.5 * 2 ** 1.5]);
@@ -176,7 +176,7 @@ describe.skipIf(!hasMocapData)("the codec worker's handlers on 05_02", () => {
     handle({ kind: 'loadClip', clipKey: 'a', source }, worker);
     const slow = { ...LINK, kbps: 2 };
     const answer = handle({ kind: 'stream', clipKey: 'a', source: { by: 'error', boundCm: 1 }, window: 120, link: slow }, worker);
-    expect(answer.codec).toBe(codecWith(module, 'errorBound', 'error-bounded').name);
+    expect(answer.codec).toBe(codecWith(module, 'errorBound').name);
     expect(answer.segments.some((s) => s.status === 'late')).toBe(true);
     for (const s of answer.segments) expect(s.sentBytes === 0 || s.sentBytes === s.fullBytes).toBe(true);
     expect(answer.segments.every((s) => s.frameCount === 120 || s === answer.segments.at(-1))).toBe(true);

@@ -27,10 +27,10 @@ export interface LinkReception {
  */
 export function streamSource(module: CodecModule, source: StreamSource, window: number, fps: number): { codec: CodecDescription; params: CodecParams } {
   if (source.by === 'rate') {
-    const codec = codecWith(module, 'embedded', 'embedded (cuttable without re-encoding)');
+    const codec = codecWith(module, 'embedded');
     return { codec, params: { kbps: source.kbps, window } };
   }
-  const codec = codecWith(module, 'errorBound', 'error-bounded (its knob a worst-error bound)');
+  const codec = codecWith(module, 'errorBound');
   return { codec, params: { [codec.knob]: source.boundCm, segment_seconds: window / fps } };
 }
 

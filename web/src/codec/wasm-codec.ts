@@ -32,13 +32,21 @@ export function listCodecs(module: CodecModule): CodecInfo[] {
   return JSON.parse(module.codecList()) as CodecInfo[];
 }
 
+/** What each capability means, for the error when no codec has it. */
+const CAPABILITY_MEANINGS: Record<keyof Capabilities, string> = {
+  embedded: 'embedded (cuttable without re-encoding)',
+  needsDatabase: 'database-driven',
+  sequential: 'sequential',
+  errorBound: 'error-bounded (its knob a worst-error bound)',
+};
+
 /**
  * The first registered codec with `capability`: views that need a kind of codec ask for it by
- * what it can do, never by name. `what` describes the capability for the error.
+ * what it can do, never by name.
  */
-export function codecWith(module: CodecModule, capability: keyof Capabilities, what: string): CodecInfo {
+export function codecWith(module: CodecModule, capability: keyof Capabilities): CodecInfo {
   const codec = listCodecs(module).find((c) => c.capabilities[capability]);
-  if (codec === undefined) throw new Error(`no registered codec is ${what}`);
+  if (codec === undefined) throw new Error(`no registered codec is ${CAPABILITY_MEANINGS[capability]}`);
   return codec;
 }
 

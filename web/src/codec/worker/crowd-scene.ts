@@ -37,7 +37,7 @@ export function crowdScene(module: CodecModule, session: ClipSession, distances:
   let codec: CodecDescription;
   let characters: CrowdCharacter[];
   if (share.by === 'rate') {
-    codec = codecWith(module, 'embedded', 'embedded (cuttable without re-encoding)');
+    codec = codecWith(module, 'embedded');
     // Every share is at most the total, so one encode at the total serves every character.
     const master = session.sourceStream('crowd', module, codec.name, { kbps: share.totalKbps });
     const budgets = JSON.parse(module.crowdBudgets(JSON.stringify(distances), share.totalKbps)) as number[];
@@ -46,7 +46,7 @@ export function crowdScene(module: CodecModule, session: ClipSession, distances:
       return character(module.truncateStream(master, kbps), started, { kbps });
     });
   } else {
-    codec = codecWith(module, 'errorBound', 'error-bounded (its knob a worst-error bound)');
+    codec = codecWith(module, 'errorBound');
     const bounds = JSON.parse(module.crowdBounds(JSON.stringify(distances), share.nearestCm)) as number[];
     characters = bounds.map((bound) => {
       const boundCm = boundLevel(codec, share.nearestCm, bound);
