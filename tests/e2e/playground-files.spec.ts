@@ -61,7 +61,13 @@ test.describe('with the shared clips', () => {
   test('a bad file shows an error and the page keeps working', async ({ page }) => {
     const errors = watchForErrors(page);
     await page.goto('/');
-    await expect(page.getByTestId('clip-select')).toBeEnabled();
+    // The page opens the library's first clip by itself; wait for it, so that the bad file
+    // always lands on a clip on screen (dropped earlier, it would race that first open).
+    const status = page.getByTestId('status');
+    const clipSelect = page.getByTestId('clip-select');
+    await expect(status).toContainText(/: \d+ frames/);
+    const firstClip = await clipSelect.inputValue();
+    expect(firstClip).toMatch(/^data:/);
     await dropFiles(page, [
       { name: 'broken.bvh', text: 'HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n' },
       { name: 'lonely_01.amc', text: '1\nroot 0 0 0 0 0 0\n' },
@@ -72,7 +78,8 @@ test.describe('with the shared clips', () => {
     await expect(message).toContainText('lonely_01.amc: no skeleton lonely.asf');
     await expect(message).toContainText('notes.txt: not a .bvh, .asf or .amc file');
     await expect(message).toContainText('Could not open broken (dropped): broken:4:');
-    await expect(page.getByTestId('status')).toContainText('No clip open');
+    await expect(status).toContainText(/Could not open broken \(dropped\); still showing \S+\./);
+    await expect(clipSelect).toHaveValue(firstClip);
 
     await openLibraryClip(page, 'asf-amc/02/02_01.amc', 343);
     await expect(message).toBeHidden();
