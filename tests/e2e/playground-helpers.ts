@@ -35,6 +35,51 @@ export async function figuresOf(page: Page, codec: string, not = ''): Promise<Aw
   return figures(page);
 }
 
+/** The status line at one of its changes, with the whole-clip figures shown beside it then. */
+export interface StatusMoment {
+  text: string;
+  stale: boolean;
+  cr: string;
+}
+
+type StatusLog = { __statuses?: StatusMoment[] };
+
+/**
+ * Records every change of the status line from now on, with the figures beside it. A status
+ * that lasts less than Playwright's polling interval (a window preview's, replaced by the
+ * direct encode a few hundred ms later on a fast machine) could otherwise be missed. The
+ * record is taken in the observer's callback, after the task that set the status, so it
+ * shows what that task did to the figures too.
+ */
+export async function recordStatuses(page: Page): Promise<void> {
+  await page.evaluate(() => {
+    const status = document.querySelector('[data-testid="status"]')!;
+    const cr = document.querySelector<HTMLElement>('[data-testid="figure-cr"]')!;
+    const log: StatusMoment[] = [];
+    (window as StatusLog).__statuses = log;
+    const record = () => log.push({ text: status.textContent ?? '', stale: cr.dataset.stale === 'true', cr: cr.textContent ?? '' });
+    new MutationObserver(record).observe(status, { childList: true, characterData: true, subtree: true });
+  });
+}
+
+/** The first status recorded since `recordStatuses` that matches `pattern`, once there is one. */
+export async function statusSeen(page: Page, pattern: RegExp, timeout?: number): Promise<StatusMoment & { match: RegExpExecArray }> {
+  const seen = () => page.evaluate((source) => (window as StatusLog).__statuses?.find((m) => new RegExp(source).test(m.text)), pattern.source);
+  await expect.poll(async () => (await seen()) !== undefined, { message: `a status matching ${pattern}`, timeout }).toBe(true);
+  const moment = (await seen())!;
+  return { ...moment, match: pattern.exec(moment.text)! };
+}
+
+/**
+ * Every status recorded since `recordStatuses` that contains `marker` matches `pattern`. There
+ * may be none: a status the page may legitimately skip (a window's own figures, dropped when
+ * the direct encode was asked before they came) is checked whenever it was shown.
+ */
+export async function expectRecordedStatuses(page: Page, marker: string, pattern: RegExp): Promise<void> {
+  const statuses = await page.evaluate(() => (window as StatusLog).__statuses ?? []);
+  for (const { text } of statuses.filter((m) => m.text.includes(marker))) expect(text).toMatch(pattern);
+}
+
 /** Drops files onto the drop zone the way a browser does (a DataTransfer of Files). */
 export async function dropFiles(page: Page, files: Array<{ name: string; text: string }>): Promise<void> {
   const transfer = await page.evaluateHandle((list) => {

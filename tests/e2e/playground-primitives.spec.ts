@@ -11,7 +11,7 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { expect, test } from '@playwright/test';
 import { hasMocapData, mocapFile, repoRoot } from '../data-dir.ts';
-import { figures, openLibraryClip, watchForErrors } from './playground-helpers.ts';
+import { figures, openLibraryClip, expectRecordedStatuses, recordStatuses, statusSeen, watchForErrors } from './playground-helpers.ts';
 
 test.skip(!hasMocapData, 'needs MOCAP_DATA_DIR');
 
@@ -56,18 +56,22 @@ test('on a long clip, a moving Et knob previews a window at the playhead, then t
   const before = await figures(page);
 
   await page.getByTestId('frame-scrubber').fill('2000'); // scrubbing pauses at that frame
+  await recordStatuses(page);
   await page.getByTestId('alpha-slider').fill('600');
-  const preview = /preview of frames (\d+)–(\d+) \(window only: [\d.]+:1, mean error .+; the figures below are the previous full encode's\) shown after \d+ ms; the full encode follows when the knob rests/;
-  await expect(status).toContainText(preview);
-  const [, first, last] = preview.exec((await status.textContent()) ?? '')!;
+  // Read off the recorded statuses: the preview's stands only until the direct encode.
+  const shown = await statusSeen(page, /preview of frames (\d+)–(\d+)/);
+  const [, first, last] = shown.match;
   expect(Number(first)).toBeLessThanOrEqual(2000);
   expect(Number(last)).toBeGreaterThanOrEqual(2000);
   expect(Number(last)).toBeLessThan(4297); // a window, not the clip
   // Until the full encode, the whole-clip figures are the previous encode's, marked stale.
-  await expect(page.getByTestId('figure-cr')).toHaveAttribute('data-stale', 'true');
-  expect((await figures(page)).cr).toBe(before.cr);
+  expect(shown.stale).toBe(true);
+  expect(shown.cr).toBe(before.cr);
 
   await expect(status).toContainText(`encoded directly (its preview of frames ${first}–${last} was on screen after`, { timeout: 120_000 });
+  // The window's own figures, shown between unless the direct encode was asked first.
+  const windowOnly = /preview of frames \d+–\d+ \(window only: [\d.]+:1, mean error .+; the figures below are the previous full encode's\) shown after \d+ ms; the full encode follows when the knob rests/;
+  await expectRecordedStatuses(page, 'window only', windowOnly);
   await expect(page.getByTestId('figure-cr')).not.toHaveAttribute('data-stale', 'true');
   const after = await figures(page);
   expect(parseFloat(after.cr)).toBeGreaterThan(parseFloat(before.cr));
