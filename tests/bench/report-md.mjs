@@ -1,6 +1,7 @@
 /** bench-results/latest.md: the readable report of one `npm run bench` run. */
 import { ERROR_LEVELS_CM, paretoFront } from './summary.mjs';
 import { SUBSET_LABELS } from './acl.mjs';
+import { errorBoundTargets } from './error-bound-targets.mjs';
 
 const fmt = (v, digits = 2) => (v === null || v === undefined || Number.isNaN(v) ? '–' : Number(v).toFixed(digits));
 const table = (head, rows) => [`| ${head.join(' | ')} |`, `|${head.map(() => '---').join('|')}|`, ...rows.map((r) => `| ${r.join(' | ')} |`)].join('\n');
@@ -57,6 +58,7 @@ export function writeMarkdown(report) {
   levelTable(summary.at_mean_error_levels ?? [], 'mean');
 
   if (report.acl && summary.vs_acl) lines.push(...aclSection(report));
+  lines.push(...targetsSection(report));
 
   const defaults = codecs.map((c) => {
     const info = report.codecs.find((x) => x.name === c);
@@ -209,4 +211,19 @@ export function aclSection(report) {
     );
   }
   return out;
+}
+
+/** Issue #15's done-when lines for the error-bounded codecs, met or not in this run. */
+export function targetsSection(report) {
+  const rows = errorBoundTargets(report);
+  if (!rows.length) return [];
+  const met = (m) => (m === null ? '– (not measured in this run)' : m ? 'yes' : '**no**');
+  return [
+    '## Targets of the error-bounded codecs (issue #15)',
+    '',
+    'Each done-when line beside this run\'s figure. CR is read off the codec\'s own front at that pooled mean error (as in the ACL tables above); the worst-error lines are over every clip of every swept setting; speed and memory are the tables above and below.',
+    '',
+    table(['codec', 'line', 'target', 'this run', 'met'], rows.map((r) => [r.codec, r.line, r.target, r.measured ?? '–', met(r.met)])),
+    '',
+  ];
 }

@@ -231,7 +231,7 @@ const report = {
   date: new Date().toISOString(),
   duration_s: Math.round((Date.now() - started) / 1000),
   step_seconds: stepSeconds,
-  codecs: codecs.map((c) => ({ name: c.name, knob: c.knob, description: c.description })),
+  codecs: codecs.map((c) => ({ name: c.name, knob: c.knob, description: c.description, capabilities: c.capabilities })),
   data: { dirs: [dataDir, ...option('--data')], clips: clips.map((c) => path.relative(dataDir, c)) },
   rd,
   speed,

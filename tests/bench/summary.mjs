@@ -32,6 +32,8 @@ export function pooledPoint(reports) {
     pos_err_max_cm: max((r) => r.pos_err_max_cm),
     vtx_err_max_cm: max((r) => r.vtx_err_max_cm),
     vtx_err_p99_cm: max((r) => r.vtx_err_p99_cm),
+    /** The largest of each clip's worst ÷ its own mean (the error-bounded codec's 5× line). */
+    worst_over_mean_max: max((r) => (r.pos_err_mean_cm > 0 ? r.pos_err_max_cm / r.pos_err_mean_cm : 0)),
   };
 }
 
