@@ -29,34 +29,36 @@ export function errorBoundTargets(report) {
   const rows = [];
   for (const info of report.codecs.filter((c) => c.capabilities?.errorBound)) {
     const codec = info.name;
-    const row = (line, target, measured, met) => rows.push({ codec, line, target, measured, met: measured === null ? null : met });
+    /** One line: `value` null when the run has no figure for it, else shown by `show` and judged by `ok`. */
+    const row = (line, target, value, show, ok) =>
+      rows.push({ codec, line, target, measured: value === null ? null : show(value), met: value === null ? null : ok(value) });
     for (const subset of TARGETS.subsets) {
       for (const { meanCm, cr } of TARGETS.crAtMean) {
         const at = report.summary?.vs_acl?.find((r) => r.codec === codec && r.subset === subset && r.mean_cm === meanCm);
-        const measured = at?.cr ?? null;
-        row(`CR at mean ${meanCm} cm, ${subset}`, `≥ ${cr}:1`, measured === null ? null : `${measured.toFixed(1)}:1`, measured >= cr);
+        row(`CR at mean ${meanCm} cm, ${subset}`, `≥ ${cr}:1`, at?.cr ?? null, (v) => `${v.toFixed(1)}:1`, (v) => v >= cr);
       }
     }
     const points = (report.rd ?? []).filter((p) => p.codec === codec && !p.baseline && p.settings?.[info.knob] > 0);
-    const overBound = points.length ? Math.max(...points.map((p) => p.pos_err_max_cm / p.settings[info.knob])) : null;
-    row(
-      `worst joint error ÷ ${info.knob}, every clip, ${points.length} settings`,
-      '≤ 1',
-      overBound === null ? null : overBound.toFixed(3),
-      overBound <= 1,
-    );
-    const overMean = points.length ? Math.max(...points.map((p) => p.worst_over_mean_max)) : null;
-    row('worst ÷ mean joint error of the same clip, every clip and setting', `≤ ${TARGETS.worstOverMean}`, overMean === null ? null : overMean.toFixed(2), overMean <= TARGETS.worstOverMean);
+    const largest = (f) => (points.length ? Math.max(...points.map(f)) : null);
+    const overBound = largest((p) => p.pos_err_max_cm / p.settings[info.knob]);
+    row(`worst joint error ÷ ${info.knob}, every clip, ${points.length} settings`, '≤ 1', overBound, (v) => v.toFixed(3), (v) => v <= 1);
+    const overMean = largest((p) => p.worst_over_mean_max);
+    row('worst ÷ mean joint error of the same clip, every clip and setting', `≤ ${TARGETS.worstOverMean}`, overMean, (v) => v.toFixed(2), (v) => v <= TARGETS.worstOverMean);
     const speedOf = ({ runtime, simd }) => report.speed?.find((s) => s.codec === codec && s.runtime === runtime && s.simd === simd);
     for (const target of TARGETS.decodeUsPerFrame) {
-      const us = speedOf(target)?.decode_us_per_frame ?? null;
-      row(`${target.label}, µs/frame`, `≤ ${target.max}`, us === null ? null : us.toFixed(2), us <= target.max);
+      row(`${target.label}, µs/frame`, `≤ ${target.max}`, speedOf(target)?.decode_us_per_frame ?? null, (v) => v.toFixed(2), (v) => v <= target.max);
     }
-    const encode = speedOf(TARGETS.encodeUsPerFrame)?.encode_us_per_frame ?? null;
-    row(`${TARGETS.encodeUsPerFrame.label}, µs/frame`, `≤ ${TARGETS.encodeUsPerFrame.max}`, encode === null ? null : encode.toFixed(1), encode <= TARGETS.encodeUsPerFrame.max);
-    const longest = (report.scaling?.rows ?? []).filter((r) => r.codec === codec).at(-1);
-    const memory = longest ? `${(longest.encode_peak_heap_bytes / 1e6).toFixed(1)} / ${(longest.decode_peak_heap_bytes / 1e6).toFixed(1)} MB at ${longest.frames} frames` : null;
-    rows.push({ codec, line: 'peak heap, encode / decode, longest clip of the scaling bench', target: 'reported (100 k frames)', measured: memory, met: memory === null ? null : longest.frames >= 100_000 });
+    const encode = TARGETS.encodeUsPerFrame;
+    row(`${encode.label}, µs/frame`, `≤ ${encode.max}`, speedOf(encode)?.encode_us_per_frame ?? null, (v) => v.toFixed(1), (v) => v <= encode.max);
+    const longest = (report.scaling?.rows ?? []).filter((r) => r.codec === codec).at(-1) ?? null;
+    const mb = (bytes) => (bytes / 1e6).toFixed(1);
+    row(
+      'peak heap, encode / decode, longest clip of the scaling bench',
+      'reported (100 k frames)',
+      longest,
+      (r) => `${mb(r.encode_peak_heap_bytes)} / ${mb(r.decode_peak_heap_bytes)} MB at ${r.frames} frames`,
+      (r) => r.frames >= 100_000,
+    );
   }
   return rows;
 }
