@@ -79,26 +79,34 @@ test('opens on the first library clip with both characters in view; the slider s
   // spiht: a cut at once, then the direct encode (long enough for the busy indicator) once the knob rests.
   await page.getByTestId('codec-select').selectOption('spiht');
   await expect(page.getByTestId('status')).toContainText('encoded directly');
+  const before = await page.getByTestId('knob-value').textContent();
+  // Watched until the new knob position's direct encode is on screen: the status of the one
+  // before also says "encoded directly", so the knob value is part of what is awaited.
   const watch = page.evaluate(
-    () =>
+    (before) =>
       new Promise<{ tops: number[]; busySeen: boolean }>((resolve) => {
         const slider = document.querySelector<HTMLElement>('[data-testid=alpha-slider]')!;
         const busy = document.querySelector<HTMLElement>('[data-testid=busy]')!;
         const status = document.querySelector<HTMLElement>('[data-testid=status]')!;
+        const knob = document.querySelector<HTMLElement>('[data-testid=knob-value]')!;
         const tops: number[] = [];
         let busySeen = false;
         const sample = () => {
           tops.push(slider.getBoundingClientRect().top);
           busySeen ||= getComputedStyle(busy).visibility === 'visible';
-          if (busySeen && status.textContent!.includes('encoded directly') && getComputedStyle(busy).visibility === 'hidden') resolve({ tops, busySeen });
+          const moved = knob.textContent !== before;
+          const direct = status.textContent!.includes(`=${knob.textContent} encoded directly`);
+          if (busySeen && moved && direct && getComputedStyle(busy).visibility === 'hidden') resolve({ tops, busySeen });
           else requestAnimationFrame(sample);
         };
         requestAnimationFrame(sample);
       }),
+    before,
   );
   await page.getByTestId('alpha-slider').fill('700');
   const { tops, busySeen } = await watch;
   expect(busySeen).toBe(true);
+  await expect(page.getByTestId('knob-value')).not.toHaveText(before!);
   expect(new Set(tops).size, `slider tops ${[...new Set(tops)].join(', ')}`).toBe(1);
   expect(errors).toEqual([]);
 });
