@@ -17,8 +17,9 @@
 //!    `e` is the largest exponent with all offsets `o_j` = 0 whose decoded segment keeps every
 //!    joint of every frame within the bound (bracketed, then bisected); then, from the root
 //!    down, each joint's offset `o_j` is raised while the bound still holds — limbs far from
-//!    the segment's worst chain get coarser steps. Then each channel's lone ±1 coefficients
-//!    in the finest bands are dropped band by band where the bound still holds. Error adds
+//!    the segment's worst chain get coarser steps. Then, in passes, every nonzero coefficient
+//!    of each channel's finest bands is moved one step towards zero where the bound still
+//!    holds, so the frames the worst ones leave below the bound are spent too. Error adds
 //!    up along the hierarchy, so only checking the decoded positions makes the bound hold;
 //! 4. the quantised coefficients are run-length and context coded by [`crate::entropy`],
 //!    band by band ([`coding_order`]).
@@ -59,10 +60,15 @@ const EXPONENT_RANGE: (i32, i32) = (-64, 127);
 /// [`MAX_OFFSET`] (one nibble).
 const OFFSET_UNIT: i32 = 4;
 const MAX_OFFSET: u8 = 15;
-/// After the steps are chosen, the ±1 coefficients of each channel's finest this many
-/// detail bands are dropped, band by band, wherever the bound still holds (the cheapest
-/// rate–distortion choice: a lone ±1 costs a sign, a magnitude and a broken zero run).
-const DROPPED_LEVELS: usize = 3;
+/// After the steps are chosen, the nonzero coefficients of each channel's detail bands above
+/// this frequency are moved towards zero, one step at a time and wherever the bound still
+/// holds ([`Decoded::shrink`]): a segment's steps are set by its worst frames, and this spends
+/// the bound the other frames leave. Lower bands move more frames each, and the mean error
+/// rose more than the bytes fell (`bounded.md`; the finest 3 bands at 120 fps, 2 at 60).
+const SHRUNK_ABOVE_HZ: f64 = 7.5;
+/// Passes of that descent; it stops earlier when a pass changes nothing. The last of these
+/// passes gain well under 1 % (`bounded.md`).
+const MAX_SHRINK_PASSES: usize = 12;
 /// Dead-zone rounding offset: a coefficient becomes nonzero from `(0.5 + DEAD_ZONE) · step`.
 const DEAD_ZONE: f64 = 0.1;
 /// Rotation channels of joints that move less than this (a finger, a toe tip) are scaled as
@@ -123,8 +129,8 @@ impl Codec for BoundedCodec {
                 let original = &clip.motion.data[first * width..(first + len) * width];
                 let slices: Vec<&[f64]> =
                     channels.iter().map(|ch| &ch[first..first + len]).collect();
-                let payload =
-                    SegmentEncoder::new(&shape, &tree, &tolerance, &slices, original).encode()?;
+                let payload = SegmentEncoder::new(&shape, &tree, &tolerance, &slices, original)
+                    .encode(shrunk_levels(clip.motion.frame_rate))?;
                 Ok(Segment { first_frame: first as u32, frame_count: len as u32, payload })
             })
             .collect::<Result<_>>()?;
@@ -232,16 +238,16 @@ impl ChannelShape {
         Ok(samples)
     }
 
-    /// Channel `c` of [`Self::reconstruct`], written into `samples` (`signal` is scratch of
-    /// `layout.padded` values): what the encoder re-decodes when it changes one joint.
-    fn reconstruct_channel(
+    /// Channel `c` of [`Self::reconstruct`] as one column of `layout.len` values (`signal` is
+    /// scratch of `layout.padded` values): what the encoder re-decodes when it changes one joint.
+    fn reconstruct_column(
         &self,
         c: usize,
         quantised: &[i32],
         steps: &Steps,
         layout: SliceLayout,
         signal: &mut [f64],
-        samples: &mut [f32],
+        column: &mut [f32],
     ) -> Result<()> {
         let delta = self.delta(steps, c);
         let coefficients = &quantised[c * layout.padded..(c + 1) * layout.padded];
@@ -249,9 +255,8 @@ impl ChannelShape {
             *v = q as f64 * delta;
         }
         transform::inverse(&Cdf97, signal, layout.levels);
-        let channels = self.channels();
-        for (f, &v) in signal[..layout.len].iter().enumerate() {
-            samples[f * channels + c] = self.sample(c, v)?;
+        for (out, &v) in column.iter_mut().zip(&signal[..layout.len]) {
+            *out = self.sample(c, v)?;
         }
         Ok(())
     }
@@ -502,9 +507,9 @@ impl<'a> SegmentEncoder<'a> {
     /// The payload with the coarsest steps found that keep the bound: the largest common
     /// exponent (bracketed from the bound itself in octave jumps, then bisected), then each
     /// joint's offset raised while the bound still holds, root first (measured better than
-    /// leaves first, `bounded.md`), then the lone ±1 coefficients of the finest bands dropped
-    /// where it still holds. Only what passed is written.
-    fn encode(&self) -> Result<Vec<u8>> {
+    /// leaves first, `bounded.md`), then the finest bands' coefficients moved towards zero
+    /// where it still holds ([`Decoded::shrink`]). Only what passed is written.
+    fn encode(&self, shrunk_levels: usize) -> Result<Vec<u8>> {
         let bound_cm = self.tolerance.bound_cm;
         let (min, max) = EXPONENT_RANGE;
         let slots = self.shape.slots;
@@ -560,11 +565,9 @@ impl<'a> SegmentEncoder<'a> {
                 }
             }
         }
-        for slot in 0..slots {
-            for c in self.shape.slot_channels[slot].clone() {
-                for level in 1..=DROPPED_LEVELS.min(self.layout.levels) {
-                    best.drop_ones(self, slot, c, level)?;
-                }
+        for _ in 0..MAX_SHRINK_PASSES {
+            if !best.shrink(self, shrunk_levels)? {
+                break;
             }
         }
         let pass = (best.steps, best.quantised);
@@ -580,8 +583,9 @@ impl<'a> SegmentEncoder<'a> {
 }
 
 /// The best steps found so far for a segment, with their decoded frames and world poses
-/// (frames × joints), so that coarsening one joint is checked by decoding only its channels
-/// and recomputing only the joints below it.
+/// (frames × joints), so that a change to one joint's coefficients is checked by decoding
+/// only the channels it changed and recomputing only the joints below it, in the frames that
+/// moved.
 struct Decoded {
     steps: Steps,
     quantised: Vec<i32>,
@@ -621,108 +625,126 @@ impl Decoded {
     fn coarsen(&mut self, encoder: &SegmentEncoder, slot: usize) -> Result<bool> {
         let mut steps = self.steps.clone();
         steps.offsets[slot] += 1;
-        let mut quantised = self.quantised.clone();
-        for c in encoder.shape.slot_channels[slot].clone() {
-            encoder.quantise_channel(c, &steps, &mut quantised);
-        }
-        self.adopt_if_within(encoder, slot, steps, quantised)
+        let coarser = steps.clone();
+        self.try_change(
+            encoder,
+            slot,
+            encoder.shape.slot_channels[slot].clone(),
+            steps,
+            |quantised| {
+                for c in encoder.shape.slot_channels[slot].clone() {
+                    encoder.quantise_channel(c, &coarser, quantised);
+                }
+            },
+        )
     }
 
-    /// Zeroes the ±1 coefficients of channel `c` (of `slot`'s joint) in the detail band
-    /// `level` (1 = finest) if the bound still holds; tells whether it did.
-    fn drop_ones(
-        &mut self,
-        encoder: &SegmentEncoder,
-        slot: usize,
-        c: usize,
-        level: usize,
-    ) -> Result<bool> {
-        let padded = encoder.layout.padded;
-        let band = c * padded + (padded >> level)..c * padded + (padded >> (level - 1));
-        let mut quantised = self.quantised.clone();
-        let mut changed = false;
-        for q in &mut quantised[band] {
-            if q.abs() == 1 {
-                *q = 0;
-                changed = true;
+    /// One pass of the descent: each nonzero coefficient of each channel's finest `levels`
+    /// detail bands moved one step towards zero where the bound still holds,
+    /// joint after joint from the root. One step a pass, not as far as each will go, spreads the
+    /// error over all of them (measured better, `bounded.md`). Tells whether anything moved.
+    fn shrink(&mut self, encoder: &SegmentEncoder, levels: usize) -> Result<bool> {
+        let (layout, mut moved) = (encoder.layout, false);
+        for slot in 0..encoder.shape.slots {
+            for c in encoder.shape.slot_channels[slot].clone() {
+                for level in 1..=levels.min(layout.levels) {
+                    for k in detail_band(layout, level).map(|k| c * layout.padded + k) {
+                        if self.quantised[k] != 0 {
+                            let steps = self.steps.clone();
+                            moved |= self.try_change(encoder, slot, c..c + 1, steps, |q| {
+                                q[k] -= q[k].signum()
+                            })?;
+                        }
+                    }
+                }
             }
         }
-        if !changed {
-            return Ok(false);
-        }
-        self.adopt_if_within(encoder, slot, self.steps.clone(), quantised)
+        Ok(moved)
     }
 
-    /// Takes `steps` and `quantised` (which differ from the current ones only in `slot`'s
-    /// channels) if every joint the slot moves stays within its tolerance in every frame.
-    fn adopt_if_within(
+    /// Applies `change` to the coefficients of `changed` (some or all of `slot`'s channels) and
+    /// decodes them with `steps` (which may differ from the current ones only in `slot`'s
+    /// offset); keeps both if every joint the slot moves stays within its tolerance in every
+    /// frame whose decoded values changed (no other frame can have moved), else puts the
+    /// coefficients back. Tells whether it kept them.
+    fn try_change(
         &mut self,
         encoder: &SegmentEncoder,
         slot: usize,
+        changed: std::ops::Range<usize>,
         steps: Steps,
-        quantised: Vec<i32>,
+        change: impl FnOnce(&mut [i32]),
     ) -> Result<bool> {
-        let shape = encoder.shape;
-        let mut samples = self.samples.clone();
-        let mut signal = vec![0f64; encoder.layout.padded];
-        for c in shape.slot_channels[slot].clone() {
-            shape.reconstruct_channel(
-                c,
-                &quantised,
-                &steps,
-                encoder.layout,
-                &mut signal,
-                &mut samples,
-            )?;
+        let (shape, layout, tree) = (encoder.shape, encoder.layout, encoder.tree);
+        let (len, width) = (layout.len, shape.channels());
+        let span = changed.start * layout.padded..changed.end * layout.padded;
+        let saved = self.quantised[span.clone()].to_vec();
+        change(&mut self.quantised);
+        // The changed channels decoded anew, one column of `len` values each.
+        let mut columns = vec![0f32; changed.len() * len];
+        let mut signal = vec![0f64; layout.padded];
+        for (column, c) in columns.chunks_exact_mut(len.max(1)).zip(changed.clone()) {
+            shape.reconstruct_column(c, &self.quantised, &steps, layout, &mut signal, column)?;
         }
-        let tree = encoder.tree;
+        let columns = &columns;
+        let new =
+            |f: usize| changed.clone().enumerate().map(move |(i, c)| (c, columns[i * len + f]));
+        let differs = |f: &usize| new(*f).any(|(c, v)| v != self.samples[f * width + c]);
+        let frames = match ((0..len).find(differs), (0..len).rev().find(differs)) {
+            (Some(first), Some(last)) => first..last + 1,
+            _ => 0..0,
+        };
         let joint = tree.slot_joint[slot];
         let subtree = &tree.subtrees[joint];
         let joints = tree.kinematics.joint_count();
         let limits = &encoder.tolerance.joints;
-        // New world poses of the subtree, frame after frame (subtree order).
-        let mut moved = Vec::with_capacity(subtree.len() * encoder.layout.len);
+        // New world poses of the subtree in those frames, frame after frame (subtree order),
+        // and the joint's new local pose in each.
+        let mut moved = Vec::with_capacity(subtree.len() * frames.len());
+        let mut joint_locals = Vec::with_capacity(frames.len());
         let mut scratch = vec![(Quat::IDENTITY, [0.0; 3]); joints];
-        let mut joint_locals = Vec::with_capacity(encoder.layout.len);
-        for (f, frame) in samples.chunks_exact(shape.channels().max(1)).enumerate() {
+        let mut row = vec![0f32; width];
+        for f in frames.clone() {
             let at = f * joints;
-            let local = tree.kinematics.local_rotation(joint, frame, tree.to_radians);
-            let vector = tree.kinematics.local_translation(joint, frame);
+            row.copy_from_slice(&self.samples[f * width..(f + 1) * width]);
+            new(f).for_each(|(c, v)| row[c] = v);
+            let local = tree.kinematics.local_rotation(joint, &row, tree.to_radians);
+            let vector = tree.kinematics.local_translation(joint, &row);
             joint_locals.push((local, vector));
             for &k in subtree {
-                let (local, vector) = if k == joint {
-                    (local, vector)
+                let (local, vector, parent) = if k == joint {
+                    (local, vector, tree.parents[k].map(|p| self.world[at + p]))
                 } else {
-                    (self.locals[at + k], self.vectors[at + k])
+                    (self.locals[at + k], self.vectors[at + k], tree.parents[k].map(|p| scratch[p]))
                 };
-                let parent =
-                    tree.parents[k].map(
-                        |p| {
-                            if k == joint {
-                                self.world[at + p]
-                            } else {
-                                scratch[p]
-                            }
-                        },
-                    );
                 scratch[k] = Hierarchy::world(parent, local, vector);
-                let d = sub(scratch[k].1, encoder.original[at + k]);
-                if length(d) > limits[k] {
+                if length(sub(scratch[k].1, encoder.original[at + k])) > limits[k] {
+                    self.quantised[span].copy_from_slice(&saved);
                     return Ok(false);
                 }
                 moved.push(scratch[k]);
             }
         }
-        for (f, chunk) in moved.chunks_exact(subtree.len()).enumerate() {
+        for (f, (poses, &local)) in frames.zip(moved.chunks_exact(subtree.len()).zip(&joint_locals))
+        {
             let at = f * joints;
-            (self.locals[at + joint], self.vectors[at + joint]) = joint_locals[f];
-            for (&k, &pose) in subtree.iter().zip(chunk) {
+            (self.locals[at + joint], self.vectors[at + joint]) = local;
+            for (&k, &pose) in subtree.iter().zip(poses) {
                 self.world[at + k] = pose;
             }
         }
-        (self.steps, self.quantised, self.samples) = (steps, quantised, samples);
+        for f in 0..len {
+            new(f).for_each(|(c, v)| self.samples[f * width + c] = v);
+        }
+        self.steps = steps;
         Ok(true)
     }
+}
+
+/// How many of the finest detail bands lie above [`SHRUNK_ABOVE_HZ`] at `frame_rate` (band
+/// `l` spans `frame_rate / 2^(l+1)` to `frame_rate / 2^l`); at least the finest.
+fn shrunk_levels(frame_rate: f64) -> usize {
+    (1..=30).take_while(|&l| frame_rate / 2f64.powi(l + 1) >= SHRUNK_ABOVE_HZ).count().max(1)
 }
 
 /// A segment of `len` frames extended to the next power of two and transformed down to one
@@ -745,10 +767,13 @@ fn coding_order(layout: SliceLayout, channels: usize) -> impl Iterator<Item = (u
 /// The coefficient indices of each band, approximation first, then detail from coarse to
 /// fine (the Mallat layout of [`SliceLayout`]).
 fn bands(layout: SliceLayout) -> impl Iterator<Item = std::ops::Range<usize>> {
-    let padded = layout.padded;
-    std::iter::once(0..padded >> layout.levels).chain(
-        (1..=layout.levels).rev().map(move |level| (padded >> level)..(padded >> (level - 1))),
-    )
+    std::iter::once(0..layout.padded >> layout.levels)
+        .chain((1..=layout.levels).rev().map(move |level| detail_band(layout, level)))
+}
+
+/// The coefficient indices of detail band `level` (1 = finest).
+fn detail_band(layout: SliceLayout, level: usize) -> std::ops::Range<usize> {
+    (layout.padded >> level)..(layout.padded >> (level - 1))
 }
 
 struct BoundedDecoder {
@@ -853,6 +878,75 @@ mod tests {
         assert!(sizes[0] > sizes[1] && sizes[1] > sizes[2], "sizes {sizes:?}");
     }
 
+    /// Whether every joint of every decoded frame of `quantised` is within the tolerance: the
+    /// whole-segment check that [`Decoded::try_change`] narrows to the frames that moved.
+    fn whole_check(encoder: &SegmentEncoder, steps: &Steps, quantised: &[i32]) -> bool {
+        let samples = encoder.shape.reconstruct(quantised, steps, encoder.layout).unwrap();
+        let (tree, joints) = (encoder.tree, encoder.tree.kinematics.joint_count());
+        samples.chunks_exact(encoder.shape.channels()).enumerate().all(|(f, frame)| {
+            let pose = tree.kinematics.pose(frame, tree.to_radians);
+            let original = &encoder.original[f * joints..(f + 1) * joints];
+            pose.positions
+                .iter()
+                .zip(original)
+                .zip(&encoder.tolerance.joints)
+                .all(|((&p, &o), &limit)| length(sub(p, o)) <= limit)
+        })
+    }
+
+    #[test]
+    fn a_change_is_kept_exactly_when_the_whole_segment_holds_the_bound() {
+        let clip = swinging_leg();
+        let shape = ChannelShape::new(&clip.skeleton);
+        let tree = Hierarchy::new(&clip.skeleton).unwrap();
+        let tolerance = Tolerance::new(&clip.skeleton, 0.5, Weighting::None);
+        let channels = unwrap::unwrapped_channels(&clip).unwrap();
+        let (len, width) = (120, shape.channels());
+        let slices: Vec<&[f64]> = channels.iter().map(|ch| &ch[..len]).collect();
+        let encoder = SegmentEncoder::new(
+            &shape,
+            &tree,
+            &tolerance,
+            &slices,
+            &clip.motion.data[..len * width],
+        );
+        // A step at which some changes pass and some fail.
+        let base = (0..100).rev().map(|b| b - 64).find(|&b| {
+            encoder.within(&Steps { base: b, offsets: vec![0; shape.slots] }).unwrap().is_some()
+        });
+        let steps = Steps { base: base.unwrap(), offsets: vec![0; shape.slots] };
+        let quantised = encoder.within(&steps).unwrap().unwrap();
+        let mut decoded = Decoded::new(&encoder, steps.clone(), quantised).unwrap();
+        let (mut kept, mut refused) = (0, 0);
+        let padded = encoder.layout.padded;
+        for c in 0..width {
+            for k in (c * padded..(c + 1) * padded).filter(|k| k % 3 == 0) {
+                if decoded.quantised[k] == 0 {
+                    continue;
+                }
+                let mut candidate = decoded.quantised.clone();
+                candidate[k] -= candidate[k].signum();
+                let expected = whole_check(&encoder, &steps, &candidate);
+                let slot = shape.slot[c];
+                let got = decoded
+                    .try_change(&encoder, slot, c..c + 1, steps.clone(), |q| q[k] -= q[k].signum())
+                    .unwrap();
+                assert_eq!(got, expected, "channel {c}, coefficient {k}");
+                if got {
+                    kept += 1;
+                    assert_eq!(decoded.quantised, candidate);
+                } else {
+                    refused += 1;
+                }
+            }
+        }
+        assert!(kept > 0 && refused > 0, "{kept} kept, {refused} refused");
+        // What the descent kept is what decoding from scratch gives.
+        let fresh = Decoded::new(&encoder, steps, decoded.quantised.clone()).unwrap();
+        assert_eq!(decoded.samples, fresh.samples);
+        assert_eq!(decoded.world, fresh.world);
+    }
+
     #[test]
     fn thesis_weighting_holds_legs_and_chain_starts_tighter() {
         let clip = swinging_leg();
@@ -946,6 +1040,11 @@ mod tests {
         steps.write(&mut bytes);
         assert_eq!(bytes.len(), 1 + 3);
         assert_eq!(Steps::read(&mut ByteReader::new(&bytes), 5).unwrap(), steps);
+    }
+
+    #[test]
+    fn the_descent_takes_the_bands_above_its_frequency() {
+        assert_eq!([120.0, 60.0, 30.0, 24.0, 240.0].map(shrunk_levels), [3, 2, 1, 1, 4]);
     }
 
     #[test]
