@@ -69,6 +69,11 @@ const SHRUNK_ABOVE_HZ: f64 = 7.5;
 /// Passes of that descent; it stops earlier when a pass changes nothing. The last of these
 /// passes gain well under 1 % (`bounded.md`).
 const MAX_SHRINK_PASSES: usize = 12;
+/// Then the coarser bands' values are traded ([`Decoded::trade`]): one moved a step towards
+/// zero if the bound holds and it adds at most this × the bound of joint error, summed over
+/// the joints and frames it moves, per bit its shorter code saves (an exchange rate near the
+/// codec's own: measured best among 0.1–1, `bounded.md`).
+const TRADE_PER_BIT: f64 = 0.3;
 /// Dead-zone rounding offset: a coefficient becomes nonzero from `(0.5 + DEAD_ZONE) · step`.
 const DEAD_ZONE: f64 = 0.1;
 /// Rotation channels of joints that move less than this (a finger, a toe tip) are scaled as
@@ -380,6 +385,8 @@ impl Weighting {
 /// start). The least important joints get the whole bound, so it still holds everywhere.
 struct Tolerance {
     bound_cm: f64,
+    /// The bound in file units.
+    bound: f64,
     /// Per joint, in file units, less the reserve for f32 rounding ([`BOUND_MARGIN`]).
     joints: Vec<f64>,
 }
@@ -401,7 +408,8 @@ impl Tolerance {
             }
         };
         let least = scores.iter().cloned().fold(f64::INFINITY, f64::min);
-        Tolerance { bound_cm, joints: scores.iter().map(|s| limit * least / s).collect() }
+        let joints = scores.iter().map(|s| limit * least / s).collect();
+        Tolerance { bound_cm, bound: bound_cm / skeleton.unit_cm, joints }
     }
 }
 
@@ -570,6 +578,7 @@ impl<'a> SegmentEncoder<'a> {
                 break;
             }
         }
+        best.trade(self, shrunk_levels + 1)?;
         let pass = (best.steps, best.quantised);
         let mut payload = Vec::new();
         pass.0.write(&mut payload);
@@ -636,24 +645,47 @@ impl Decoded {
                     encoder.quantise_channel(c, &coarser, quantised);
                 }
             },
+            f64::INFINITY,
         )
     }
 
     /// One pass of the descent: each nonzero coefficient of each channel's finest `levels`
-    /// detail bands moved one step towards zero where the bound still holds,
-    /// joint after joint from the root. One step a pass, not as far as each will go, spreads the
-    /// error over all of them (measured better, `bounded.md`). Tells whether anything moved.
+    /// detail bands moved one step towards zero where the bound still holds, joint after joint
+    /// from the root. One step a pass, not as far as each will go, spreads the error over all
+    /// of them (measured better, `bounded.md`). Tells whether anything moved.
     fn shrink(&mut self, encoder: &SegmentEncoder, levels: usize) -> Result<bool> {
+        self.towards_zero(encoder, 1..=levels, |m| (m != 0).then_some(f64::INFINITY))
+    }
+
+    /// The Lagrangian step for the detail bands from `level` to the coarsest, where the bound
+    /// alone would let the mean error rise faster than the bytes fall: each value whose
+    /// shorter code saves bits moved one step towards zero if the bound holds and the summed
+    /// joint error rises by at most [`TRADE_PER_BIT`] × the bound per bit saved.
+    fn trade(&mut self, encoder: &SegmentEncoder, level: usize) -> Result<()> {
+        let per_bit = TRADE_PER_BIT * encoder.tolerance.bound;
+        let budget = |m| Some(bits_saved(m) * per_bit).filter(|&b| b > 0.0);
+        self.towards_zero(encoder, level..=encoder.layout.levels, budget).map(drop)
+    }
+
+    /// Each coefficient of each channel's detail bands `levels` (1 = finest), joint after joint
+    /// from the root, moved one step towards zero where [`Self::try_change`] keeps it with
+    /// the budget `budget(magnitude)` gives (`None`: not tried). Tells whether any moved.
+    fn towards_zero(
+        &mut self,
+        encoder: &SegmentEncoder,
+        levels: std::ops::RangeInclusive<usize>,
+        budget: impl Fn(u32) -> Option<f64>,
+    ) -> Result<bool> {
         let (layout, mut moved) = (encoder.layout, false);
         for slot in 0..encoder.shape.slots {
             for c in encoder.shape.slot_channels[slot].clone() {
-                for level in 1..=levels.min(layout.levels) {
+                for level in levels.clone().filter(|&l| l <= layout.levels) {
                     for k in detail_band(layout, level).map(|k| c * layout.padded + k) {
-                        if self.quantised[k] != 0 {
+                        if let Some(budget) = budget(self.quantised[k].unsigned_abs()) {
                             let steps = self.steps.clone();
-                            moved |= self.try_change(encoder, slot, c..c + 1, steps, |q| {
-                                q[k] -= q[k].signum()
-                            })?;
+                            let step = |q: &mut [i32]| q[k] -= q[k].signum();
+                            moved |=
+                                self.try_change(encoder, slot, c..c + 1, steps, step, budget)?;
                         }
                     }
                 }
@@ -665,8 +697,9 @@ impl Decoded {
     /// Applies `change` to the coefficients of `changed` (some or all of `slot`'s channels) and
     /// decodes them with `steps` (which may differ from the current ones only in `slot`'s
     /// offset); keeps both if every joint the slot moves stays within its tolerance in every
-    /// frame whose decoded values changed (no other frame can have moved), else puts the
-    /// coefficients back. Tells whether it kept them.
+    /// frame whose decoded values changed (no other frame can have moved) and their summed
+    /// error rises by at most `budget` (file units; infinite: the bound alone decides), else
+    /// puts the coefficients back. Tells whether it kept them.
     fn try_change(
         &mut self,
         encoder: &SegmentEncoder,
@@ -674,6 +707,7 @@ impl Decoded {
         changed: std::ops::Range<usize>,
         steps: Steps,
         change: impl FnOnce(&mut [i32]),
+        budget: f64,
     ) -> Result<bool> {
         let (shape, layout, tree) = (encoder.shape, encoder.layout, encoder.tree);
         let (len, width) = (layout.len, shape.channels());
@@ -704,6 +738,7 @@ impl Decoded {
         let mut joint_locals = Vec::with_capacity(frames.len());
         let mut scratch = vec![(Quat::IDENTITY, [0.0; 3]); joints];
         let mut row = vec![0f32; width];
+        let mut added = 0.0;
         for f in frames.clone() {
             let at = f * joints;
             row.copy_from_slice(&self.samples[f * width..(f + 1) * width]);
@@ -718,12 +753,20 @@ impl Decoded {
                     (self.locals[at + k], self.vectors[at + k], tree.parents[k].map(|p| scratch[p]))
                 };
                 scratch[k] = Hierarchy::world(parent, local, vector);
-                if length(sub(scratch[k].1, encoder.original[at + k])) > limits[k] {
+                let error = length(sub(scratch[k].1, encoder.original[at + k]));
+                if budget.is_finite() {
+                    added += error - length(sub(self.world[at + k].1, encoder.original[at + k]));
+                }
+                if error > limits[k] {
                     self.quantised[span].copy_from_slice(&saved);
                     return Ok(false);
                 }
                 moved.push(scratch[k]);
             }
+        }
+        if added > budget {
+            self.quantised[span].copy_from_slice(&saved);
+            return Ok(false);
         }
         for (f, (poses, &local)) in frames.zip(moved.chunks_exact(subtree.len()).zip(&joint_locals))
         {
@@ -738,6 +781,19 @@ impl Decoded {
         }
         self.steps = steps;
         Ok(true)
+    }
+}
+
+/// Bits a value of magnitude `m` saves by moving one step towards zero, in the binarisation
+/// of [`crate::entropy`] (Exp-Golomb of `m − 1` after a raw sign): its sign, its one-bit code
+/// and about two for the zero run it splits when it becomes zero; two when `m` is a power of
+/// two (the shorter code), none otherwise.
+fn bits_saved(m: u32) -> f64 {
+    match m {
+        0 => 0.0,
+        1 => 4.0,
+        m if m.is_power_of_two() => 2.0,
+        _ => 0.0,
     }
 }
 
@@ -878,24 +934,28 @@ mod tests {
         assert!(sizes[0] > sizes[1] && sizes[1] > sizes[2], "sizes {sizes:?}");
     }
 
-    /// Whether every joint of every decoded frame of `quantised` is within the tolerance: the
-    /// whole-segment check that [`Decoded::try_change`] narrows to the frames that moved.
-    fn whole_check(encoder: &SegmentEncoder, steps: &Steps, quantised: &[i32]) -> bool {
+    /// Whether every joint of every decoded frame of `quantised` is within the tolerance, and
+    /// the summed joint error: the whole-segment check that [`Decoded::try_change`] narrows to
+    /// the frames that moved.
+    fn whole_check(encoder: &SegmentEncoder, steps: &Steps, quantised: &[i32]) -> (bool, f64) {
         let samples = encoder.shape.reconstruct(quantised, steps, encoder.layout).unwrap();
         let (tree, joints) = (encoder.tree, encoder.tree.kinematics.joint_count());
-        samples.chunks_exact(encoder.shape.channels()).enumerate().all(|(f, frame)| {
+        let (mut within, mut sum) = (true, 0.0);
+        for (f, frame) in samples.chunks_exact(encoder.shape.channels()).enumerate() {
             let pose = tree.kinematics.pose(frame, tree.to_radians);
             let original = &encoder.original[f * joints..(f + 1) * joints];
-            pose.positions
-                .iter()
-                .zip(original)
-                .zip(&encoder.tolerance.joints)
-                .all(|((&p, &o), &limit)| length(sub(p, o)) <= limit)
-        })
+            for ((&p, &o), &limit) in
+                pose.positions.iter().zip(original).zip(&encoder.tolerance.joints)
+            {
+                within &= length(sub(p, o)) <= limit;
+                sum += length(sub(p, o));
+            }
+        }
+        (within, sum)
     }
 
     #[test]
-    fn a_change_is_kept_exactly_when_the_whole_segment_holds_the_bound() {
+    fn a_change_is_kept_exactly_when_the_whole_segment_holds_the_bound_and_the_budget() {
         let clip = swinging_leg();
         let shape = ChannelShape::new(&clip.skeleton);
         let tree = Hierarchy::new(&clip.skeleton).unwrap();
@@ -917,7 +977,7 @@ mod tests {
         let steps = Steps { base: base.unwrap(), offsets: vec![0; shape.slots] };
         let quantised = encoder.within(&steps).unwrap().unwrap();
         let mut decoded = Decoded::new(&encoder, steps.clone(), quantised).unwrap();
-        let (mut kept, mut refused) = (0, 0);
+        let (mut kept, mut refused, mut over_budget) = (0, 0, 0);
         let padded = encoder.layout.padded;
         for c in 0..width {
             for k in (c * padded..(c + 1) * padded).filter(|k| k % 3 == 0) {
@@ -926,10 +986,19 @@ mod tests {
                 }
                 let mut candidate = decoded.quantised.clone();
                 candidate[k] -= candidate[k].signum();
-                let expected = whole_check(&encoder, &steps, &candidate);
+                let (_, before) = whole_check(&encoder, &steps, &decoded.quantised);
+                let (within, after) = whole_check(&encoder, &steps, &candidate);
+                // Every other change with a budget of no added error at all.
+                let budget = if k % 2 == 0 { f64::INFINITY } else { 0.0 };
+                if (after - before).abs() < 1e-9 && budget == 0.0 {
+                    continue; // summation order could decide it
+                }
+                let expected = within && after - before <= budget;
+                over_budget += usize::from(within && !expected);
                 let slot = shape.slot[c];
+                let towards_zero = |q: &mut [i32]| q[k] -= q[k].signum();
                 let got = decoded
-                    .try_change(&encoder, slot, c..c + 1, steps.clone(), |q| q[k] -= q[k].signum())
+                    .try_change(&encoder, slot, c..c + 1, steps.clone(), towards_zero, budget)
                     .unwrap();
                 assert_eq!(got, expected, "channel {c}, coefficient {k}");
                 if got {
@@ -940,7 +1009,10 @@ mod tests {
                 }
             }
         }
-        assert!(kept > 0 && refused > 0, "{kept} kept, {refused} refused");
+        assert!(
+            kept > 0 && refused > over_budget && over_budget > 0,
+            "{kept} kept, {refused} refused, {over_budget} of them over budget"
+        );
         // What the descent kept is what decoding from scratch gives.
         let fresh = Decoded::new(&encoder, steps, decoded.quantised.clone()).unwrap();
         assert_eq!(decoded.samples, fresh.samples);
