@@ -19,7 +19,8 @@
 //!    down, each joint's offset `o_j` is raised while the bound still holds — limbs far from
 //!    the segment's worst chain get coarser steps. Then, in passes, every nonzero coefficient
 //!    of each channel's finest bands is moved one step towards zero where the bound still
-//!    holds, so the frames the worst ones leave below the bound are spent too. Error adds
+//!    holds, so the frames the worst ones leave below the bound are spent too; in the
+//!    coarser bands only where the bytes saved pay for the error added. Error adds
 //!    up along the hierarchy, so only checking the decoded positions makes the bound hold;
 //! 4. the quantised coefficients are run-length and context coded by [`crate::entropy`],
 //!    band by band ([`coding_order`]).
@@ -516,7 +517,8 @@ impl<'a> SegmentEncoder<'a> {
     /// exponent (bracketed from the bound itself in octave jumps, then bisected), then each
     /// joint's offset raised while the bound still holds, root first (measured better than
     /// leaves first, `bounded.md`), then the finest bands' coefficients moved towards zero
-    /// where it still holds ([`Decoded::shrink`]). Only what passed is written.
+    /// where it still holds ([`Decoded::shrink`]) and the coarser bands' where that pays
+    /// ([`Decoded::trade`]). Only what passed is written.
     fn encode(&self, shrunk_levels: usize) -> Result<Vec<u8>> {
         let bound_cm = self.tolerance.bound_cm;
         let (min, max) = EXPONENT_RANGE;
