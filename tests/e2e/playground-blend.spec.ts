@@ -68,6 +68,21 @@ test('a walk joined to itself loops: frame count, status, timeline mark, playbac
   expect(errors).toEqual([]);
 });
 
+test('"then" follows the clip: the loop stays the loop when the clip changes, a clip picked there stays picked', async ({ page }) => {
+  const errors = watchForErrors(page);
+  const then = page.getByTestId('blend-then').locator('option:checked');
+  await page.goto('/');
+  await openLibraryClip(page, WALK.id, WALK.frames);
+  await expect(then).toHaveText(`${WALK.name} itself (loop)`);
+  // The previous clip "itself" would otherwise become a join with that clip.
+  await openLibraryClip(page, WALK2.id, WALK2.frames);
+  await expect(then).toHaveText(`${WALK2.name} itself (loop)`);
+  await page.getByTestId('blend-then').selectOption(`data:${WALK.id}`);
+  await openLibraryClip(page, 'asf-amc/09/09_06.amc', 141);
+  await expect(page.getByTestId('blend-then')).toHaveValue(`data:${WALK.id}`);
+  expect(errors).toEqual([]);
+});
+
 test('02_01 → 02_02 (same skeleton): coded with another codec, exported, then replaced by a pick', async ({ page }) => {
   const errors = watchForErrors(page);
   await page.goto('/');

@@ -80,9 +80,14 @@ export class BlendPanel implements Panel {
 
   dispose(): void {}
 
+  /**
+   * Fills "then" for the current clip. Another clip picked there stays picked; the loop stays
+   * the loop when the clip changes (the previous clip "itself" would otherwise silently become
+   * a join with that clip).
+   */
   private fillThen(): void {
     const { then } = this.ui;
-    const previous = then.value;
+    const previous = then.selectedIndex > 0 ? then.value : undefined;
     const current = this.current;
     then.replaceChildren();
     if (current !== undefined) {
@@ -92,7 +97,7 @@ export class BlendPanel implements Panel {
       const rest = others.filter((c) => !same.includes(c));
       this.addGroup(same, `Same skeleton (${current.skeleton?.split('/').pop() ?? ''})`);
       this.addGroup(rest, 'Other clips (joined only if the joints match)');
-      if ([...then.options].some((o) => o.value === previous)) then.value = previous;
+      if (previous !== undefined && [...then.options].some((o) => o.value === previous)) then.value = previous;
     }
     then.disabled = current === undefined;
     this.ui.join.disabled = current === undefined || this.joining;
