@@ -641,7 +641,7 @@ impl Decoded {
             encoder,
             slot,
             encoder.shape.slot_channels[slot].clone(),
-            steps,
+            Some(steps),
             |quantised| {
                 for c in encoder.shape.slot_channels[slot].clone() {
                     encoder.quantise_channel(c, &coarser, quantised);
@@ -684,10 +684,9 @@ impl Decoded {
                 for level in levels.clone().filter(|&l| l <= layout.levels) {
                     for k in detail_band(layout, level).map(|k| c * layout.padded + k) {
                         if let Some(budget) = budget(self.quantised[k].unsigned_abs()) {
-                            let steps = self.steps.clone();
                             let step = |q: &mut [i32]| q[k] -= q[k].signum();
                             moved |=
-                                self.try_change(encoder, slot, c..c + 1, steps, step, budget)?;
+                                self.try_change(encoder, slot, c..c + 1, None, step, budget)?;
                         }
                     }
                 }
@@ -697,8 +696,8 @@ impl Decoded {
     }
 
     /// Applies `change` to the coefficients of `changed` (some or all of `slot`'s channels) and
-    /// decodes them with `steps` (which may differ from the current ones only in `slot`'s
-    /// offset); keeps both if every joint the slot moves stays within its tolerance in every
+    /// decodes them with `steps` (`None`: the current ones; else differing from them only in
+    /// `slot`'s offset); keeps both if every joint the slot moves stays within its tolerance in every
     /// frame whose decoded values changed (no other frame can have moved) and their summed
     /// error rises by at most `budget` (file units; infinite: the bound alone decides), else
     /// puts the coefficients back. Tells whether it kept them.
@@ -707,7 +706,7 @@ impl Decoded {
         encoder: &SegmentEncoder,
         slot: usize,
         changed: std::ops::Range<usize>,
-        steps: Steps,
+        steps: Option<Steps>,
         change: impl FnOnce(&mut [i32]),
         budget: f64,
     ) -> Result<bool> {
@@ -720,7 +719,8 @@ impl Decoded {
         let mut columns = vec![0f32; changed.len() * len];
         let mut signal = vec![0f64; layout.padded];
         for (column, c) in columns.chunks_exact_mut(len.max(1)).zip(changed.clone()) {
-            shape.reconstruct_column(c, &self.quantised, &steps, layout, &mut signal, column)?;
+            let steps = steps.as_ref().unwrap_or(&self.steps);
+            shape.reconstruct_column(c, &self.quantised, steps, layout, &mut signal, column)?;
         }
         let columns = &columns;
         let new =
@@ -741,36 +741,44 @@ impl Decoded {
         let mut scratch = vec![(Quat::IDENTITY, [0.0; 3]); joints];
         let mut row = vec![0f32; width];
         let mut added = 0.0;
-        for f in frames.clone() {
-            let at = f * joints;
-            row.copy_from_slice(&self.samples[f * width..(f + 1) * width]);
-            new(f).for_each(|(c, v)| row[c] = v);
-            let local = tree.kinematics.local_rotation(joint, &row, tree.to_radians);
-            let vector = tree.kinematics.local_translation(joint, &row);
-            joint_locals.push((local, vector));
-            for &k in subtree {
-                let (local, vector, parent) = if k == joint {
-                    (local, vector, tree.parents[k].map(|p| self.world[at + p]))
-                } else {
-                    (self.locals[at + k], self.vectors[at + k], tree.parents[k].map(|p| scratch[p]))
-                };
-                scratch[k] = Hierarchy::world(parent, local, vector);
-                let error = length(sub(scratch[k].1, encoder.original[at + k]));
-                if budget.is_finite() {
-                    added += error - length(sub(self.world[at + k].1, encoder.original[at + k]));
+        let within = 'check: {
+            for f in frames.clone() {
+                let at = f * joints;
+                row.copy_from_slice(&self.samples[f * width..(f + 1) * width]);
+                new(f).for_each(|(c, v)| row[c] = v);
+                let local = tree.kinematics.local_rotation(joint, &row, tree.to_radians);
+                let vector = tree.kinematics.local_translation(joint, &row);
+                joint_locals.push((local, vector));
+                for &k in subtree {
+                    let (local, vector, parent) = if k == joint {
+                        (local, vector, tree.parents[k].map(|p| self.world[at + p]))
+                    } else {
+                        (
+                            self.locals[at + k],
+                            self.vectors[at + k],
+                            tree.parents[k].map(|p| scratch[p]),
+                        )
+                    };
+                    scratch[k] = Hierarchy::world(parent, local, vector);
+                    let error = length(sub(scratch[k].1, encoder.original[at + k]));
+                    if budget.is_finite() {
+                        added +=
+                            error - length(sub(self.world[at + k].1, encoder.original[at + k]));
+                    }
+                    if error > limits[k] {
+                        break 'check false;
+                    }
+                    moved.push(scratch[k]);
                 }
-                if error > limits[k] {
-                    self.quantised[span].copy_from_slice(&saved);
-                    return Ok(false);
-                }
-                moved.push(scratch[k]);
             }
-        }
-        if added > budget {
+            added <= budget
+        };
+        if !within {
             self.quantised[span].copy_from_slice(&saved);
             return Ok(false);
         }
-        for (f, (poses, &local)) in frames.zip(moved.chunks_exact(subtree.len()).zip(&joint_locals))
+        for (f, (poses, &local)) in
+            frames.clone().zip(moved.chunks_exact(subtree.len()).zip(&joint_locals))
         {
             let at = f * joints;
             (self.locals[at + joint], self.vectors[at + joint]) = local;
@@ -778,10 +786,12 @@ impl Decoded {
                 self.world[at + k] = pose;
             }
         }
-        for f in 0..len {
+        for f in frames {
             new(f).for_each(|(c, v)| self.samples[f * width + c] = v);
         }
-        self.steps = steps;
+        if let Some(steps) = steps {
+            self.steps = steps;
+        }
         Ok(true)
     }
 }
@@ -1000,7 +1010,7 @@ mod tests {
                 let slot = shape.slot[c];
                 let towards_zero = |q: &mut [i32]| q[k] -= q[k].signum();
                 let got = decoded
-                    .try_change(&encoder, slot, c..c + 1, steps.clone(), towards_zero, budget)
+                    .try_change(&encoder, slot, c..c + 1, None, towards_zero, budget)
                     .unwrap();
                 assert_eq!(got, expected, "channel {c}, coefficient {k}");
                 if got {
