@@ -12,7 +12,9 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { hasMocapData, mocapDataDir, mocapFile, repoRoot } from '../data-dir.ts';
 import { buildSite, type SiteSummary } from '../../web/deploy/build-site.ts';
 import type { LibraryIndex } from '../../web/src/library/library-index.ts';
+import * as wasm from '../../wasm/pkg/mocap_codec.js';
 import { initSync, Clip, decodeStream, encodeClip, evaluateCodec } from '../../wasm/pkg/mocap_codec.js';
+import { parseClip } from '../../web/src/codec/worker/clip-conversion.ts';
 
 const work = mkdtempSync(path.join(tmpdir(), 'build-site-'));
 const protocol = (name: string) => path.join(repoRoot, 'study-protocols', name);
@@ -55,7 +57,10 @@ describe.skipIf(!hasMocapData)('build:study', () => {
       const parsed = id.endsWith('.bvh')
         ? Clip.fromBvh(entry.name, readFileSync(mocapFile(id), 'utf8'), entry.unitCm ?? 1, entry.fps ?? undefined)
         : Clip.fromAsfAmc(entry.name, readFileSync(mocapFile(`asf-amc/61/61.asf`), 'utf8'), readFileSync(mocapFile(id), 'utf8'), entry.fps!);
-      const shipped = decodeStream(readFileSync(file(`mocap-data/${entry.stream!.file}`)));
+      const bytes = readFileSync(file(`mocap-data/${entry.stream!.file}`));
+      const shipped = decodeStream(bytes);
+      // Opened as the page opens it, the clip keeps the name the index gives it (the stream has none).
+      expect(parseClip(wasm, { format: 'stream', name: entry.name, bytes }).name).toBe(entry.name);
       expect(shipped.frameRate).toBe(parsed.frameRate);
       expect(shipped.jointNames()).toEqual(parsed.jointNames());
       expect(shipped.positionsCm()).toEqual(parsed.positionsCm());

@@ -25,10 +25,11 @@ pub fn encode_clip(clip: &WasmClip, codec: &str, params_json: &str) -> Result<Ve
     run().map_err(js_error)
 }
 
-/// Decodes a stream produced by any registered codec.
+/// Decodes a stream produced by any registered codec. The stream does not carry the clip's
+/// name: `name` is what the clip is called (a shipped clip's own name), "decoded" without it.
 #[wasm_bindgen(js_name = decodeStream)]
-pub fn decode_stream(bytes: &[u8]) -> Result<WasmClip, JsError> {
-    stream::decode_stream("decoded", bytes, &shared_resources())
+pub fn decode_stream(bytes: &[u8], name: Option<String>) -> Result<WasmClip, JsError> {
+    stream::decode_stream(name.as_deref().unwrap_or("decoded"), bytes, &shared_resources())
         .map(|clip| WasmClip { clip })
         .map_err(js_error)
 }

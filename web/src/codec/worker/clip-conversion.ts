@@ -10,7 +10,7 @@ export function parseClip(module: CodecModule, source: ClipSource): WasmClip {
     case 'asf-amc':
       return module.Clip.fromAsfAmc(source.name, source.asfText, source.amcText, source.fps);
     case 'stream':
-      return module.decodeStream(source.bytes);
+      return module.decodeStream(source.bytes, source.name);
   }
 }
 
