@@ -17,11 +17,15 @@
 //!    `e` is the largest exponent with all offsets `o_j` = 0 whose decoded segment keeps every
 //!    joint of every frame within the bound (bracketed, then bisected); then, from the root
 //!    down, each joint's offset `o_j` is raised while the bound still holds — limbs far from
-//!    the segment's worst chain get coarser steps. Then, in passes, every nonzero coefficient
+//!    the segment's worst chain get coarser steps. Before its offset is raised, each joint
+//!    below the root is quantised against its parent's *decoded* rotation: its angles
+//!    re-derived so that its world rotation is the original one ([`Decoded::compensate`]),
+//!    where that keeps the bound. Then, in passes, every nonzero coefficient
 //!    of each channel's finest bands is moved one step towards zero where the bound still
 //!    holds, so the frames the worst ones leave below the bound are spent too; in the
-//!    coarser bands only where the bytes saved pay for the error added. Error adds
-//!    up along the hierarchy, so only checking the decoded positions makes the bound hold;
+//!    coarser bands only where the bytes saved pay for the error added; descent and trade
+//!    run [`ROUNDS`] times. Error adds up along the hierarchy, so only checking the decoded
+//!    positions makes the bound hold;
 //! 4. the quantised coefficients are run-length and context coded by [`crate::entropy`],
 //!    band by band ([`coding_order`]).
 //!
@@ -35,6 +39,7 @@
 //! What was measured and not kept is in `bounded.md`.
 
 use super::params::{ParamKind, ParamSpec, Params};
+use super::primitives::quaternion_motion::RotatingJoint;
 use super::slice_layout::SliceLayout;
 use super::spiht::allocation::BodyScores;
 use super::spiht::chains::Chains;
@@ -75,6 +80,13 @@ const MAX_SHRINK_PASSES: usize = 12;
 /// the joints and frames it moves, per bit its shorter code saves (an exchange rate near the
 /// codec's own: measured best among 0.1–1, `bounded.md`).
 const TRADE_PER_BIT: f64 = 0.3;
+/// The descent and the trade run this many times: the trade's moves (some of which lower the
+/// error) leave room for more descent. A third round gained under 1 % (`bounded.md`).
+const ROUNDS: usize = 2;
+/// A joint's angles re-derived against its decoded parent ([`Decoded::compensate`]) differ from
+/// the original ones by a fraction of a degree; a larger difference is the Euler decomposition
+/// taking its other branch, not a correction, and that frame keeps the original angles.
+const MAX_COMPENSATION_RAD: f64 = 0.5;
 /// Dead-zone rounding offset: a coefficient becomes nonzero from `(0.5 + DEAD_ZONE) · step`.
 const DEAD_ZONE: f64 = 0.1;
 /// Rotation channels of joints that move less than this (a finger, a toe tip) are scaled as
@@ -200,6 +212,29 @@ impl ChannelShape {
         (exponent as f64 / STEP_RESOLUTION).exp2() * self.scales[c]
     }
 
+    /// Quantises `coefficients`, the coefficients of `channels` one channel after another, with
+    /// `steps` into the same channels of `quantised` (every channel's).
+    fn quantise(
+        &self,
+        steps: &Steps,
+        layout: SliceLayout,
+        channels: std::ops::Range<usize>,
+        coefficients: &[f64],
+        quantised: &mut [i32],
+    ) {
+        let span = &mut quantised[channels.start * layout.padded..channels.end * layout.padded];
+        for ((c, values), out) in channels
+            .zip(coefficients.chunks_exact(layout.padded))
+            .zip(span.chunks_exact_mut(layout.padded))
+        {
+            let delta = self.delta(steps, c);
+            for (q, &v) in out.iter_mut().zip(values) {
+                let level = (v.abs() / delta + 0.5 - DEAD_ZONE).floor().max(0.0);
+                *q = (level.min(i32::MAX as f64) as i32) * if v < 0.0 { -1 } else { 1 };
+            }
+        }
+    }
+
     /// Decoded samples (`frame_count × channels`, row-major) of quantised coefficients coded
     /// with `steps`: the decoder's output, and what the encoder verifies. Every channel is
     /// transformed at once, frame-major, which gives each channel exactly the bits
@@ -293,6 +328,10 @@ struct Hierarchy {
     subtrees: Vec<Vec<usize>>,
     /// The joint of each slot.
     slot_joint: Vec<usize>,
+    /// Per joint, its rotation channels as [`Decoded::compensate`] re-derives them (`None`
+    /// without rotation channels, and for every joint of a skeleton that repeats a rotation
+    /// axis, which is then coded without that step).
+    rotating: Vec<Option<RotatingJoint>>,
 }
 
 impl Hierarchy {
@@ -320,12 +359,18 @@ impl Hierarchy {
             .filter(|(_, j)| !j.channels.is_empty())
             .map(|(i, _)| i)
             .collect();
+        let mut rotating: Vec<Option<RotatingJoint>> = vec![None; joints.len()];
+        for r in RotatingJoint::all(skeleton).unwrap_or_default() {
+            let j = r.joint;
+            rotating[j] = Some(r);
+        }
         Ok(Hierarchy {
             kinematics,
             to_radians: skeleton.angle_unit.to_radians(),
             parents,
             subtrees,
             slot_joint,
+            rotating,
         })
     }
 
@@ -449,10 +494,14 @@ struct SegmentEncoder<'a> {
     tree: &'a Hierarchy,
     tolerance: &'a Tolerance,
     layout: SliceLayout,
+    /// The segment's channels (rotations unwrapped), as transformed.
+    slices: &'a [&'a [f64]],
     /// CDF 9/7 coefficients of every channel, channel after channel.
     coefficients: Vec<f64>,
     /// World joint positions of the original frames, frame after frame, file units.
     original: Vec<[f64; 3]>,
+    /// World joint rotations of the original frames, as `original`.
+    original_rotations: Vec<Quat>,
 }
 
 impl<'a> SegmentEncoder<'a> {
@@ -460,7 +509,7 @@ impl<'a> SegmentEncoder<'a> {
         shape: &'a ChannelShape,
         tree: &'a Hierarchy,
         tolerance: &'a Tolerance,
-        slices: &[&[f64]],
+        slices: &'a [&'a [f64]],
         original_samples: &[f32],
     ) -> Self {
         let len = slices.first().map_or(0, |s| s.len());
@@ -471,28 +520,29 @@ impl<'a> SegmentEncoder<'a> {
             transform::forward(&Cdf97, &mut c, layout.levels);
             coefficients.extend(c);
         }
-        let original = original_samples
-            .chunks_exact(shape.channels().max(1))
-            .flat_map(|frame| tree.kinematics.pose(frame, tree.to_radians).positions)
-            .collect();
-        SegmentEncoder { shape, tree, tolerance, layout, coefficients, original }
+        let (mut original, mut original_rotations) = (Vec::new(), Vec::new());
+        for frame in original_samples.chunks_exact(shape.channels().max(1)) {
+            let pose = tree.kinematics.pose(frame, tree.to_radians);
+            original.extend(pose.positions);
+            original_rotations.extend(pose.rotations);
+        }
+        SegmentEncoder {
+            shape,
+            tree,
+            tolerance,
+            layout,
+            slices,
+            coefficients,
+            original,
+            original_rotations,
+        }
     }
 
     fn quantise(&self, steps: &Steps) -> Vec<i32> {
         let mut quantised = vec![0; self.coefficients.len()];
-        for c in 0..self.shape.channels() {
-            self.quantise_channel(c, steps, &mut quantised);
-        }
+        let all = 0..self.shape.channels();
+        self.shape.quantise(steps, self.layout, all, &self.coefficients, &mut quantised);
         quantised
-    }
-
-    fn quantise_channel(&self, c: usize, steps: &Steps, quantised: &mut [i32]) {
-        let delta = self.shape.delta(steps, c);
-        let range = c * self.layout.padded..(c + 1) * self.layout.padded;
-        for (q, &v) in quantised[range.clone()].iter_mut().zip(&self.coefficients[range]) {
-            let level = (v.abs() / delta + 0.5 - DEAD_ZONE).floor().max(0.0);
-            *q = (level.min(i32::MAX as f64) as i32) * if v < 0.0 { -1 } else { 1 };
-        }
     }
 
     /// The quantised coefficients with `steps` if their decoded frames keep every joint
@@ -567,6 +617,7 @@ impl<'a> SegmentEncoder<'a> {
         }
         let mut best = Decoded::new(self, pass.0, pass.1)?;
         for slot in 0..slots {
+            best.compensate(self, slot)?;
             while best.steps.offsets[slot] < MAX_OFFSET
                 && best.steps.base + OFFSET_UNIT * i32::from(best.steps.offsets[slot] + 1) <= max
             {
@@ -575,12 +626,14 @@ impl<'a> SegmentEncoder<'a> {
                 }
             }
         }
-        for _ in 0..MAX_SHRINK_PASSES {
-            if !best.shrink(self, shrunk_levels)? {
-                break;
+        for _ in 0..ROUNDS {
+            for _ in 0..MAX_SHRINK_PASSES {
+                if !best.shrink(self, shrunk_levels)? {
+                    break;
+                }
             }
+            best.trade(self, shrunk_levels + 1)?;
         }
-        best.trade(self, shrunk_levels + 1)?;
         let pass = (best.steps, best.quantised);
         let mut payload = Vec::new();
         pass.0.write(&mut payload);
@@ -600,6 +653,9 @@ impl<'a> SegmentEncoder<'a> {
 struct Decoded {
     steps: Steps,
     quantised: Vec<i32>,
+    /// What each channel is quantised from: the encoder's coefficients, or those
+    /// [`Self::compensate`] re-derived.
+    coefficients: Vec<f64>,
     samples: Vec<f32>,
     locals: Vec<Quat>,
     vectors: Vec<[f64; 3]>,
@@ -628,7 +684,8 @@ impl Decoded {
                 world.push(Hierarchy::world(parent, local, vector));
             }
         }
-        Ok(Decoded { steps, quantised, samples, locals, vectors, world })
+        let coefficients = encoder.coefficients.clone();
+        Ok(Decoded { steps, quantised, coefficients, samples, locals, vectors, world })
     }
 
     /// Raises the step offset of `slot` by one if every joint it moves stays within
@@ -637,18 +694,68 @@ impl Decoded {
         let mut steps = self.steps.clone();
         steps.offsets[slot] += 1;
         let coarser = steps.clone();
-        self.try_change(
-            encoder,
-            slot,
-            encoder.shape.slot_channels[slot].clone(),
-            Some(steps),
-            |quantised| {
-                for c in encoder.shape.slot_channels[slot].clone() {
-                    encoder.quantise_channel(c, &coarser, quantised);
+        let channels = encoder.shape.slot_channels[slot].clone();
+        let padded = encoder.layout.padded;
+        let targets = self.coefficients[channels.start * padded..channels.end * padded].to_vec();
+        let quantise = |quantised: &mut [i32]| {
+            encoder.shape.quantise(&coarser, encoder.layout, channels.clone(), &targets, quantised)
+        };
+        self.try_change(encoder, slot, channels.clone(), Some(steps), quantise, f64::INFINITY)
+    }
+
+    /// Closed loop through the hierarchy: re-derives the rotation angles of `slot`'s joint
+    /// against its parent's *decoded* world rotation, frame by frame, so that its world rotation
+    /// is the original one as far as its DOFs allow ([`RotatingJoint::project`]), and keeps them,
+    /// quantised with the current steps, if every joint it moves stays within its tolerance.
+    /// The parent's error then moves the joints below as a whole instead of turning them with
+    /// it (lever arms down to the bone instead of the whole limb). Tells whether it kept them.
+    fn compensate(&mut self, encoder: &SegmentEncoder, slot: usize) -> Result<bool> {
+        let (shape, tree, layout) = (encoder.shape, encoder.tree, encoder.layout);
+        let joint = tree.slot_joint[slot];
+        let (Some(parent), Some(rotating)) = (tree.parents[joint], &tree.rotating[joint]) else {
+            return Ok(false);
+        };
+        let (joints, padded, to_radians) =
+            (tree.kinematics.joint_count(), layout.padded, tree.to_radians);
+        let channels = shape.slot_channels[slot].clone();
+        let mut targets =
+            self.coefficients[channels.start * padded..channels.end * padded].to_vec();
+        let mut series: Vec<Vec<f64>> =
+            rotating.channels().iter().map(|&c| encoder.slices[c].to_vec()).collect();
+        for f in 0..layout.len {
+            let parent_rotation = self.world[f * joints + parent].0;
+            let local =
+                parent_rotation.conjugate().compose(encoder.original_rotations[f * joints + joint]);
+            let change: Vec<f64> = rotating
+                .channels()
+                .iter()
+                .zip(rotating.project(local))
+                .map(|(&c, angle)| {
+                    let d = angle - encoder.slices[c][f] * to_radians;
+                    d - (d / std::f64::consts::TAU).round() * std::f64::consts::TAU
+                })
+                .collect();
+            if change.iter().all(|d| d.abs() <= MAX_COMPENSATION_RAD) {
+                for (values, d) in series.iter_mut().zip(change) {
+                    values[f] += d / to_radians;
                 }
-            },
-            f64::INFINITY,
-        )
+            }
+        }
+        for (&c, mut values) in rotating.channels().iter().zip(series) {
+            values = layout.extend(&values);
+            transform::forward(&Cdf97, &mut values, layout.levels);
+            let at = (c - channels.start) * padded;
+            targets[at..at + padded].copy_from_slice(&values);
+        }
+        let steps = self.steps.clone();
+        let quantise = |quantised: &mut [i32]| {
+            shape.quantise(&steps, layout, channels.clone(), &targets, quantised)
+        };
+        if !self.try_change(encoder, slot, channels.clone(), None, quantise, f64::INFINITY)? {
+            return Ok(false);
+        }
+        self.coefficients[channels.start * padded..channels.end * padded].copy_from_slice(&targets);
+        Ok(true)
     }
 
     /// One pass of the descent: each nonzero coefficient of each channel's finest `levels`
@@ -1032,6 +1139,59 @@ mod tests {
     }
 
     #[test]
+    fn a_joint_quantised_against_its_decoded_parent_keeps_its_world_rotation() {
+        let clip = swinging_leg();
+        let shape = ChannelShape::new(&clip.skeleton);
+        let tree = Hierarchy::new(&clip.skeleton).unwrap();
+        // A bound that never binds, fine steps, and a root four octaves coarser than the rest.
+        let tolerance = Tolerance::new(&clip.skeleton, 50.0, Weighting::None);
+        let channels = unwrap::unwrapped_channels(&clip).unwrap();
+        let (len, width) = (120, shape.channels());
+        let slices: Vec<&[f64]> = channels.iter().map(|ch| &ch[..len]).collect();
+        let encoder = SegmentEncoder::new(
+            &shape,
+            &tree,
+            &tolerance,
+            &slices,
+            &clip.motion.data[..len * width],
+        );
+        let mut steps = Steps { base: -24, offsets: vec![0; shape.slots] };
+        steps.offsets[0] = 8;
+        let quantised = encoder.quantise(&steps);
+        let mut decoded = Decoded::new(&encoder, steps.clone(), quantised).unwrap();
+        let joints = tree.kinematics.joint_count();
+        // Mean angle between the decoded and the original world rotation of joint `j`.
+        let error = |decoded: &Decoded, j: usize| {
+            let angle = |f: usize| {
+                decoded.world[f * joints + j].0.angle_to(encoder.original_rotations[f * joints + j])
+            };
+            (0..len).map(angle).sum::<f64>() / len as f64
+        };
+        let (knee, ankle) = (tree.slot_joint[1], tree.slot_joint[2]);
+        let before = [error(&decoded, knee), error(&decoded, ankle)];
+        assert!(!decoded.compensate(&encoder, 0).unwrap(), "the root has no parent");
+        assert!(decoded.compensate(&encoder, 1).unwrap());
+        assert!(decoded.compensate(&encoder, 2).unwrap());
+        let after = [error(&decoded, knee), error(&decoded, ankle)];
+        assert!(after[0] < 0.5 * before[0] && after[1] < 0.5 * before[1], "{before:?} → {after:?}");
+        assert!(whole_check(&encoder, &steps, &decoded.quantised).0);
+        let fresh = Decoded::new(&encoder, steps.clone(), decoded.quantised.clone()).unwrap();
+        assert_eq!((&decoded.samples, &decoded.world), (&fresh.samples, &fresh.world));
+        // Raising an offset quantises what was re-derived, not the original angles.
+        let mut coarser = steps.clone();
+        coarser.offsets[1] += 1;
+        let padded = encoder.layout.padded;
+        let knee_channels = shape.slot_channels[1].clone();
+        let span = knee_channels.start * padded..knee_channels.end * padded;
+        let mut expected = decoded.quantised.clone();
+        let targets = decoded.coefficients[span.clone()].to_vec();
+        shape.quantise(&coarser, encoder.layout, knee_channels, &targets, &mut expected);
+        if decoded.coarsen(&encoder, 1).unwrap() {
+            assert_eq!(decoded.quantised[span.clone()], expected[span]);
+        }
+    }
+
+    #[test]
     fn thesis_weighting_holds_legs_and_chain_starts_tighter() {
         let clip = swinging_leg();
         let weighted = Tolerance::new(&clip.skeleton, 2.0, Weighting::Thesis);
@@ -1104,7 +1264,12 @@ mod tests {
         assert!(message(&[], 120).contains("step exponent"));
         assert!(message(&[0x80, 0, 0], 120).contains("out of range"));
         assert!(message(&payload[..1], 120).contains("step offsets"));
-        assert!(message(&payload[..payload.len() / 2], 120).contains("truncated"));
+        // Cut anywhere in the coefficients: refused, naming them (the range decoder reports
+        // the missing bytes, or a zero run past the end that the missing bytes left).
+        for cut in 3..payload.len() {
+            let m = message(&payload[..cut], 120);
+            assert!(m.contains("coefficients"), "cut at {cut} of {}: {m}", payload.len());
+        }
         assert!(message(payload, usize::MAX).contains("overflows"));
         let future = StreamHeader { params: vec![LAYOUT_VERSION + 1], ..header };
         assert!(BoundedCodec.decoder(&clip.skeleton, &future, &Resources::default()).is_err());

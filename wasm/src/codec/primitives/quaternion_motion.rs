@@ -81,6 +81,11 @@ impl RotatingJoint {
         self.axis
     }
 
+    /// Frame channel index of each DOF, in application order.
+    pub fn channels(&self) -> &[usize] {
+        &self.channels
+    }
+
     /// Number of rotation DOFs (1–3).
     pub fn dofs(&self) -> usize {
         self.order.len()
