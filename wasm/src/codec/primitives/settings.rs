@@ -43,7 +43,7 @@ impl Settings {
     }
 
     /// The stream's parameter blob: these settings and the database's id.
-    pub fn to_blob(&self, database_id: u32) -> Vec<u8> {
+    pub fn to_blob(self, database_id: u32) -> Vec<u8> {
         let mut blob = ByteWriter::new();
         blob.u8(LAYOUT_VERSION);
         blob.f64(self.et);
