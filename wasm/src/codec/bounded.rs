@@ -1053,6 +1053,19 @@ mod tests {
         assert!(sizes[0] > sizes[1] && sizes[1] > sizes[2], "sizes {sizes:?}");
     }
 
+    /// The swinging leg's first second as one segment's encoder with the bound `bound_cm`.
+    fn first_second(bound_cm: f64, test: impl FnOnce(&SegmentEncoder)) {
+        let clip = swinging_leg();
+        let shape = ChannelShape::new(&clip.skeleton);
+        let tree = Hierarchy::new(&clip.skeleton).unwrap();
+        let tolerance = Tolerance::new(&clip.skeleton, bound_cm, Weighting::None);
+        let channels = unwrap::unwrapped_channels(&clip).unwrap();
+        let len = 120;
+        let slices: Vec<&[f64]> = channels.iter().map(|ch| &ch[..len]).collect();
+        let original = &clip.motion.data[..len * shape.channels()];
+        test(&SegmentEncoder::new(&shape, &tree, &tolerance, &slices, original));
+    }
+
     /// Whether every joint of every decoded frame of `quantised` is within the tolerance, and
     /// the summed joint error: the whole-segment check that [`Decoded::try_change`] narrows to
     /// the frames that moved.
@@ -1075,120 +1088,102 @@ mod tests {
 
     #[test]
     fn a_change_is_kept_exactly_when_the_whole_segment_holds_the_bound_and_the_budget() {
-        let clip = swinging_leg();
-        let shape = ChannelShape::new(&clip.skeleton);
-        let tree = Hierarchy::new(&clip.skeleton).unwrap();
-        let tolerance = Tolerance::new(&clip.skeleton, 0.5, Weighting::None);
-        let channels = unwrap::unwrapped_channels(&clip).unwrap();
-        let (len, width) = (120, shape.channels());
-        let slices: Vec<&[f64]> = channels.iter().map(|ch| &ch[..len]).collect();
-        let encoder = SegmentEncoder::new(
-            &shape,
-            &tree,
-            &tolerance,
-            &slices,
-            &clip.motion.data[..len * width],
-        );
-        // A step at which some changes pass and some fail.
-        let base = (0..100).rev().map(|b| b - 64).find(|&b| {
-            encoder.within(&Steps { base: b, offsets: vec![0; shape.slots] }).unwrap().is_some()
-        });
-        let steps = Steps { base: base.unwrap(), offsets: vec![0; shape.slots] };
-        let quantised = encoder.within(&steps).unwrap().unwrap();
-        let mut decoded = Decoded::new(&encoder, steps.clone(), quantised).unwrap();
-        let (mut kept, mut refused, mut over_budget) = (0, 0, 0);
-        let padded = encoder.layout.padded;
-        for c in 0..width {
-            for k in (c * padded..(c + 1) * padded).filter(|k| k % 3 == 0) {
-                if decoded.quantised[k] == 0 {
-                    continue;
-                }
-                let mut candidate = decoded.quantised.clone();
-                candidate[k] -= candidate[k].signum();
-                let (_, before) = whole_check(&encoder, &steps, &decoded.quantised);
-                let (within, after) = whole_check(&encoder, &steps, &candidate);
-                // Every other change with a budget of no added error at all.
-                let budget = if k % 2 == 0 { f64::INFINITY } else { 0.0 };
-                if (after - before).abs() < 1e-9 && budget == 0.0 {
-                    continue; // summation order could decide it
-                }
-                let expected = within && after - before <= budget;
-                over_budget += usize::from(within && !expected);
-                let slot = shape.slot[c];
-                let towards_zero = |q: &mut [i32]| q[k] -= q[k].signum();
-                let got = decoded
-                    .try_change(&encoder, slot, c..c + 1, None, towards_zero, budget)
-                    .unwrap();
-                assert_eq!(got, expected, "channel {c}, coefficient {k}");
-                if got {
-                    kept += 1;
-                    assert_eq!(decoded.quantised, candidate);
-                } else {
-                    refused += 1;
+        first_second(0.5, |encoder| {
+            let (shape, width) = (encoder.shape, encoder.shape.channels());
+            // A step at which some changes pass and some fail.
+            let base = (0..100).rev().map(|b| b - 64).find(|&b| {
+                encoder.within(&Steps { base: b, offsets: vec![0; shape.slots] }).unwrap().is_some()
+            });
+            let steps = Steps { base: base.unwrap(), offsets: vec![0; shape.slots] };
+            let quantised = encoder.within(&steps).unwrap().unwrap();
+            let mut decoded = Decoded::new(encoder, steps.clone(), quantised).unwrap();
+            let (mut kept, mut refused, mut over_budget) = (0, 0, 0);
+            let padded = encoder.layout.padded;
+            for c in 0..width {
+                for k in (c * padded..(c + 1) * padded).filter(|k| k % 3 == 0) {
+                    if decoded.quantised[k] == 0 {
+                        continue;
+                    }
+                    let mut candidate = decoded.quantised.clone();
+                    candidate[k] -= candidate[k].signum();
+                    let (_, before) = whole_check(encoder, &steps, &decoded.quantised);
+                    let (within, after) = whole_check(encoder, &steps, &candidate);
+                    // Every other change with a budget of no added error at all.
+                    let budget = if k % 2 == 0 { f64::INFINITY } else { 0.0 };
+                    if (after - before).abs() < 1e-9 && budget == 0.0 {
+                        continue; // summation order could decide it
+                    }
+                    let expected = within && after - before <= budget;
+                    over_budget += usize::from(within && !expected);
+                    let slot = shape.slot[c];
+                    let towards_zero = |q: &mut [i32]| q[k] -= q[k].signum();
+                    let got = decoded
+                        .try_change(encoder, slot, c..c + 1, None, towards_zero, budget)
+                        .unwrap();
+                    assert_eq!(got, expected, "channel {c}, coefficient {k}");
+                    if got {
+                        kept += 1;
+                        assert_eq!(decoded.quantised, candidate);
+                    } else {
+                        refused += 1;
+                    }
                 }
             }
-        }
-        assert!(
-            kept > 0 && refused > over_budget && over_budget > 0,
-            "{kept} kept, {refused} refused, {over_budget} of them over budget"
-        );
-        // What the descent kept is what decoding from scratch gives.
-        let fresh = Decoded::new(&encoder, steps, decoded.quantised.clone()).unwrap();
-        assert_eq!(decoded.samples, fresh.samples);
-        assert_eq!(decoded.world, fresh.world);
+            assert!(
+                kept > 0 && refused > over_budget && over_budget > 0,
+                "{kept} kept, {refused} refused, {over_budget} of them over budget"
+            );
+            // What the descent kept is what decoding from scratch gives.
+            let fresh = Decoded::new(encoder, steps, decoded.quantised.clone()).unwrap();
+            assert_eq!(decoded.samples, fresh.samples);
+            assert_eq!(decoded.world, fresh.world);
+        });
     }
 
     #[test]
     fn a_joint_quantised_against_its_decoded_parent_keeps_its_world_rotation() {
-        let clip = swinging_leg();
-        let shape = ChannelShape::new(&clip.skeleton);
-        let tree = Hierarchy::new(&clip.skeleton).unwrap();
         // A bound that never binds, fine steps, and a root four octaves coarser than the rest.
-        let tolerance = Tolerance::new(&clip.skeleton, 50.0, Weighting::None);
-        let channels = unwrap::unwrapped_channels(&clip).unwrap();
-        let (len, width) = (120, shape.channels());
-        let slices: Vec<&[f64]> = channels.iter().map(|ch| &ch[..len]).collect();
-        let encoder = SegmentEncoder::new(
-            &shape,
-            &tree,
-            &tolerance,
-            &slices,
-            &clip.motion.data[..len * width],
-        );
-        let mut steps = Steps { base: -24, offsets: vec![0; shape.slots] };
-        steps.offsets[0] = 8;
-        let quantised = encoder.quantise(&steps);
-        let mut decoded = Decoded::new(&encoder, steps.clone(), quantised).unwrap();
-        let joints = tree.kinematics.joint_count();
-        // Mean angle between the decoded and the original world rotation of joint `j`.
-        let error = |decoded: &Decoded, j: usize| {
-            let angle = |f: usize| {
-                decoded.world[f * joints + j].0.angle_to(encoder.original_rotations[f * joints + j])
+        first_second(50.0, |encoder| {
+            let (shape, tree, len) = (encoder.shape, encoder.tree, encoder.layout.len);
+            let mut steps = Steps { base: -24, offsets: vec![0; shape.slots] };
+            steps.offsets[0] = 8;
+            let quantised = encoder.quantise(&steps);
+            let mut decoded = Decoded::new(encoder, steps.clone(), quantised).unwrap();
+            let joints = tree.kinematics.joint_count();
+            // Mean angle between the decoded and the original world rotation of joint `j`.
+            let error = |decoded: &Decoded, j: usize| {
+                let angle = |f: usize| {
+                    decoded.world[f * joints + j]
+                        .0
+                        .angle_to(encoder.original_rotations[f * joints + j])
+                };
+                (0..len).map(angle).sum::<f64>() / len as f64
             };
-            (0..len).map(angle).sum::<f64>() / len as f64
-        };
-        let (knee, ankle) = (tree.slot_joint[1], tree.slot_joint[2]);
-        let before = [error(&decoded, knee), error(&decoded, ankle)];
-        assert!(!decoded.compensate(&encoder, 0).unwrap(), "the root has no parent");
-        assert!(decoded.compensate(&encoder, 1).unwrap());
-        assert!(decoded.compensate(&encoder, 2).unwrap());
-        let after = [error(&decoded, knee), error(&decoded, ankle)];
-        assert!(after[0] < 0.5 * before[0] && after[1] < 0.5 * before[1], "{before:?} → {after:?}");
-        assert!(whole_check(&encoder, &steps, &decoded.quantised).0);
-        let fresh = Decoded::new(&encoder, steps.clone(), decoded.quantised.clone()).unwrap();
-        assert_eq!((&decoded.samples, &decoded.world), (&fresh.samples, &fresh.world));
-        // Raising an offset quantises what was re-derived, not the original angles.
-        let mut coarser = steps.clone();
-        coarser.offsets[1] += 1;
-        let padded = encoder.layout.padded;
-        let knee_channels = shape.slot_channels[1].clone();
-        let span = knee_channels.start * padded..knee_channels.end * padded;
-        let mut expected = decoded.quantised.clone();
-        let targets = decoded.coefficients[span.clone()].to_vec();
-        shape.quantise(&coarser, encoder.layout, knee_channels, &targets, &mut expected);
-        if decoded.coarsen(&encoder, 1).unwrap() {
+            let (knee, ankle) = (tree.slot_joint[1], tree.slot_joint[2]);
+            let before = [error(&decoded, knee), error(&decoded, ankle)];
+            assert!(!decoded.compensate(encoder, 0).unwrap(), "the root has no parent");
+            assert!(decoded.compensate(encoder, 1).unwrap());
+            assert!(decoded.compensate(encoder, 2).unwrap());
+            let after = [error(&decoded, knee), error(&decoded, ankle)];
+            assert!(
+                after[0] < 0.5 * before[0] && after[1] < 0.5 * before[1],
+                "{before:?} → {after:?}"
+            );
+            assert!(whole_check(encoder, &steps, &decoded.quantised).0);
+            let fresh = Decoded::new(encoder, steps.clone(), decoded.quantised.clone()).unwrap();
+            assert_eq!((&decoded.samples, &decoded.world), (&fresh.samples, &fresh.world));
+            // Raising an offset quantises what was re-derived, not the original angles.
+            let mut coarser = steps.clone();
+            coarser.offsets[1] += 1;
+            let padded = encoder.layout.padded;
+            let knee_channels = shape.slot_channels[1].clone();
+            let span = knee_channels.start * padded..knee_channels.end * padded;
+            let mut expected = decoded.quantised.clone();
+            let targets = decoded.coefficients[span.clone()].to_vec();
+            shape.quantise(&coarser, encoder.layout, knee_channels, &targets, &mut expected);
+            assert!(decoded.coarsen(encoder, 1).unwrap());
             assert_eq!(decoded.quantised[span.clone()], expected[span]);
-        }
+        });
     }
 
     #[test]
