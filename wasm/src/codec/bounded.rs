@@ -7,8 +7,9 @@
 //! Per segment of at most `segment_seconds` (one second by default, so any second decodes on
 //! its own for seeking, streaming and the crowd view):
 //! 1. rotation channels are unwrapped over the clip (as in `wavelet`); every channel of the
-//!    segment is extended symmetrically to the next power of two and CDF 9/7 transformed down
-//!    to one approximation coefficient ([`segment_layout`]);
+//!    segment is extended symmetrically to the next power of two and transformed down to one
+//!    approximation coefficient by the (6, 4) interpolating wavelet ([`segment_layout`],
+//!    [`Interpolating`]; streams of layout version 1 used CDF 9/7 and still decode);
 //! 2. every coefficient is quantised with a dead zone, channel `c` of joint `j` with the step
 //!    `2^((e + 4·o_j)/8) cm · scale_c` ([`channel_scales`]): `scale_c` turns centimetres of
 //!    motion at the far end of what the channel moves into channel units, so one exponent
@@ -43,20 +44,19 @@ use super::primitives::quaternion_motion::RotatingJoint;
 use super::slice_layout::SliceLayout;
 use super::spiht::allocation::BodyScores;
 use super::spiht::chains::Chains;
-use super::{
-    check_layout_version, Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources,
-    SegmentDecoder,
-};
+use super::{Capabilities, Codec, CodecInfo, Encoded, KnobScale, Resources, SegmentDecoder};
 use crate::bitstream::bytes::ByteReader;
 use crate::bitstream::container::{Segment, StreamHeader};
 use crate::entropy::{decode_nonzero_coefficients, encode_coefficients, MAX_COEFFICIENTS};
 use crate::error::{Error, Result};
 use crate::model::rotation::{add, length, sub};
 use crate::model::{Clip, Kinematics, Quat, Skeleton};
-use crate::transform::{self, unwrap, Cdf97};
+use crate::transform::{self, unwrap, Cdf97, Interpolating, Wavelet};
 
-/// Version of this codec's parameter blob and segment layout.
-const LAYOUT_VERSION: u8 = 1;
+/// Version of this codec's parameter blob and segment layout: 2 transforms with
+/// [`Interpolating`]. Version 1, the same layout transformed with CDF 9/7, still decodes
+/// ([`wavelet_of`]).
+const LAYOUT_VERSION: u8 = 2;
 /// Steps are `2^(e / STEP_RESOLUTION)` cm.
 const STEP_RESOLUTION: f64 = 8.0;
 /// Smallest and largest step exponents: 0.004 cm … 2^15.9 cm. The smallest keeps every
@@ -103,7 +103,7 @@ impl Codec for BoundedCodec {
     fn info(&self) -> CodecInfo {
         CodecInfo {
             name: "bounded",
-            description: "CDF 9/7 per channel in one-second segments, steps scaled by limb reach, the step chosen in closed loop so that no joint of any frame moves further than the bound.",
+            description: "(6, 4) interpolating wavelet per channel in one-second segments, steps scaled by limb reach, the step chosen in closed loop so that no joint of any frame moves further than the bound.",
             knob: "bound_cm",
             knob_scale: KnobScale::Log,
             capabilities: Capabilities { embedded: false, needs_database: false, sequential: false, error_bound: true },
@@ -131,7 +131,7 @@ impl Codec for BoundedCodec {
         let bound_cm = params.number("bound_cm")?;
         let segment_frames =
             ((params.number("segment_seconds")? * clip.motion.frame_rate).round() as usize).max(1);
-        let shape = ChannelShape::new(&clip.skeleton);
+        let shape = ChannelShape::new(&clip.skeleton, &Interpolating);
         let tree = Hierarchy::new(&clip.skeleton)?;
         let channels = unwrap::unwrapped_channels(clip)?;
         let tolerance = Tolerance::new(
@@ -162,8 +162,8 @@ impl Codec for BoundedCodec {
         header: &StreamHeader,
         _resources: &Resources,
     ) -> Result<Box<dyn SegmentDecoder>> {
-        check_layout_version(&header.params, "bounded", LAYOUT_VERSION)?;
-        Ok(Box::new(BoundedDecoder { shape: ChannelShape::new(skeleton) }))
+        let wavelet = wavelet_of(&header.params)?;
+        Ok(Box::new(BoundedDecoder { shape: ChannelShape::new(skeleton, wavelet) }))
     }
 }
 
@@ -178,10 +178,12 @@ struct ChannelShape {
     slot_channels: Vec<std::ops::Range<usize>>,
     scales: Vec<f64>,
     half_turn: f64,
+    /// The stream's transform ([`wavelet_of`]).
+    wavelet: &'static dyn Wavelet,
 }
 
 impl ChannelShape {
-    fn new(skeleton: &Skeleton) -> ChannelShape {
+    fn new(skeleton: &Skeleton, wavelet: &'static dyn Wavelet) -> ChannelShape {
         let channels = skeleton.channels();
         let mut slot = Vec::with_capacity(channels.len());
         let mut slot_channels: Vec<std::ops::Range<usize>> = Vec::new();
@@ -199,6 +201,7 @@ impl ChannelShape {
             slot_channels,
             scales: channel_scales(skeleton),
             half_turn: skeleton.angle_unit.half_turn(),
+            wavelet,
         }
     }
 
@@ -263,7 +266,7 @@ impl ChannelShape {
         if channels == 0 {
             return Ok(Vec::new());
         }
-        transform::inverse_lanes(&Cdf97, &mut rows, channels, layout.levels);
+        transform::inverse_lanes(self.wavelet, &mut rows, channels, layout.levels);
         let mut samples = Vec::with_capacity(layout.len * channels);
         for row in rows[..layout.len * channels].chunks_exact(channels) {
             // Most rows need no wrap: test them all at once, then convert without a branch.
@@ -295,7 +298,7 @@ impl ChannelShape {
         for (v, &q) in signal.iter_mut().zip(coefficients) {
             *v = q as f64 * delta;
         }
-        transform::inverse(&Cdf97, signal, layout.levels);
+        transform::inverse(self.wavelet, signal, layout.levels);
         for (out, &v) in column.iter_mut().zip(&signal[..layout.len]) {
             *out = self.sample(c, v)?;
         }
@@ -517,7 +520,7 @@ impl<'a> SegmentEncoder<'a> {
         let mut coefficients = Vec::with_capacity(layout.padded * slices.len());
         for slice in slices {
             let mut c = layout.extend(slice);
-            transform::forward(&Cdf97, &mut c, layout.levels);
+            transform::forward(shape.wavelet, &mut c, layout.levels);
             coefficients.extend(c);
         }
         let (mut original, mut original_rotations) = (Vec::new(), Vec::new());
@@ -743,7 +746,7 @@ impl Decoded {
         }
         for (&c, mut values) in rotating.channels().iter().zip(series) {
             values = layout.extend(&values);
-            transform::forward(&Cdf97, &mut values, layout.levels);
+            transform::forward(shape.wavelet, &mut values, layout.levels);
             let at = (c - channels.start) * padded;
             targets[at..at + padded].copy_from_slice(&values);
         }
@@ -916,6 +919,19 @@ fn bits_saved(m: u32) -> f64 {
     }
 }
 
+/// The transform of a stream with parameter blob `params` (its layout version): 1 CDF 9/7, 2
+/// [`Interpolating`].
+fn wavelet_of(params: &[u8]) -> Result<&'static dyn Wavelet> {
+    match ByteReader::new(params).u8("bounded layout version")? {
+        1 => Ok(&Cdf97),
+        LAYOUT_VERSION => Ok(&Interpolating),
+        found => Err(match found {
+            0 => Error::Corrupt { what: "bounded layout version 0".into() },
+            _ => Error::FutureVersion { found: found.into(), supported: LAYOUT_VERSION.into() },
+        }),
+    }
+}
+
 /// How many of the finest detail bands lie above [`SHRUNK_ABOVE_HZ`] at `frame_rate` (band
 /// `l` spans `frame_rate / 2^(l+1)` to `frame_rate / 2^l`); at least the finest.
 fn shrunk_levels(frame_rate: f64) -> usize {
@@ -1056,7 +1072,7 @@ mod tests {
     /// The swinging leg's first second as one segment's encoder with the bound `bound_cm`.
     fn first_second(bound_cm: f64, test: impl FnOnce(&SegmentEncoder)) {
         let clip = swinging_leg();
-        let shape = ChannelShape::new(&clip.skeleton);
+        let shape = ChannelShape::new(&clip.skeleton, &Interpolating);
         let tree = Hierarchy::new(&clip.skeleton).unwrap();
         let tolerance = Tolerance::new(&clip.skeleton, bound_cm, Weighting::None);
         let channels = unwrap::unwrapped_channels(&clip).unwrap();
@@ -1259,9 +1275,10 @@ mod tests {
         assert!(message(&[], 120).contains("step exponent"));
         assert!(message(&[0x80, 0, 0], 120).contains("out of range"));
         assert!(message(&payload[..1], 120).contains("step offsets"));
-        // Cut anywhere in the coefficients: refused, naming them (the range decoder reports
-        // the missing bytes, or a zero run past the end that the missing bytes left).
-        for cut in 3..payload.len() {
+        // Cut anywhere in the coefficients short of the last few bytes (the coder drops up to
+        // `FLUSH_BYTES` trailing zeros and reads missing bytes as zeros, so a cut there can
+        // decode): refused, naming them — the missing bytes, or a zero run past the end.
+        for cut in 3..payload.len() - crate::entropy::binary::FLUSH_BYTES {
             let m = message(&payload[..cut], 120);
             assert!(m.contains("coefficients"), "cut at {cut} of {}: {m}", payload.len());
         }
@@ -1275,6 +1292,28 @@ mod tests {
             Ok(_) => panic!("a damaged payload decoded"),
             Err(e) => e.to_string(),
         }
+    }
+
+    #[test]
+    fn a_stream_of_layout_version_1_still_decodes() {
+        // Written by the CDF 9/7 encoder of 2026-12-22 (default 1 cm) from `swinging_leg`.
+        let bytes = include_bytes!("../../tests/fixtures/bounded-v1-swinging-leg.stream");
+        let clip = swinging_leg();
+        let decoded = decode_stream("leg", bytes, &Resources::default()).unwrap();
+        let worst = compare(&clip, &decoded).unwrap().pos_err_max_cm;
+        assert!(worst <= 1.0 && worst > 0.25, "worst {worst}");
+        // The same segments read as version 2 are another motion: the version picks the filter.
+        let (_, header) = encoded_with_header(&clip);
+        let v1 = StreamHeader { params: vec![1], ..header.clone() };
+        let mut as_v1 = BoundedCodec.decoder(&clip.skeleton, &v1, &Resources::default()).unwrap();
+        let mut as_v2 =
+            BoundedCodec.decoder(&clip.skeleton, &header, &Resources::default()).unwrap();
+        let payload = &encoded_with_header(&clip).0.segments[0].payload;
+        let (a, b) = (as_v1.decode_segment(0, 120, payload), as_v2.decode_segment(0, 120, payload));
+        assert_ne!(a.unwrap(), b.unwrap());
+        let zero = StreamHeader { params: vec![0], ..header };
+        let error = BoundedCodec.decoder(&clip.skeleton, &zero, &Resources::default()).err();
+        assert!(error.unwrap().to_string().contains("layout version 0"));
     }
 
     #[test]

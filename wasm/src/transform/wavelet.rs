@@ -13,8 +13,9 @@
 //! one more approximation than detail coefficient.
 //!
 //! # Boundaries
-//! Lifting steps read at most one neighbour beyond their own index. A neighbour outside its
-//! band is reflected onto the band's edge sample. For the symmetric CDF 9/7 this
+//! The thesis's filters read at most one neighbour beyond their own index. A neighbour outside
+//! its band is reflected onto the band's edge sample (wider steps, as in [`super::interpolating`],
+//! get the edge sample for every neighbour past it). For the symmetric CDF 9/7 this
 //! is exactly whole-sample symmetric extension of the signal (as in JPEG 2000), so no extra
 //! coefficients are needed; for Haar and D4 it is the same reflection applied to their lifting
 //! steps. Every step stays exactly invertible, and unlike periodic extension the slice's first
@@ -108,8 +109,8 @@ fn row_count(len: usize, lanes: usize) -> usize {
 
 /// One lifting step on rows of `lanes` values: lane `l` of row `i` of `target` gains
 /// `Σ weight · source[row i + offset, lane l]` over `taps`. A neighbour row outside
-/// the band is reflected onto the band's edge row (see the module docs); steps only ever
-/// ask one row past an edge.
+/// the band is reflected onto the band's edge row (see the module docs); rows further out
+/// are clamped to it too.
 pub(crate) fn lift(target: &mut [f64], source: &[f64], lanes: usize, taps: &[(isize, f64)]) {
     let rows = source.len() / lanes;
     if rows == 0 {
@@ -140,10 +141,28 @@ pub(crate) fn lift(target: &mut [f64], source: &[f64], lanes: usize, taps: &[(is
         }
         return;
     }
+    // Other tap counts: each lane's sum in tap order, from −0.0 like std's float sum; one
+    // lane directly, many one source row at a time.
+    if lanes == 1 {
+        let last = rows as isize - 1;
+        for (i, t) in target.iter_mut().enumerate() {
+            let mut sum = -0.0;
+            for &(offset, weight) in taps {
+                sum += weight * source[(i as isize + offset).clamp(0, last) as usize];
+            }
+            *t += sum;
+        }
+        return;
+    }
+    let mut sums = vec![0.0; lanes];
     for (i, t) in target.chunks_exact_mut(lanes).enumerate() {
-        for (lane, t) in t.iter_mut().enumerate() {
-            let sum: f64 =
-                taps.iter().map(|&(offset, weight)| weight * row(i as isize + offset)[lane]).sum();
+        sums.fill(-0.0);
+        for &(offset, weight) in taps {
+            for (sum, &v) in sums.iter_mut().zip(row(i as isize + offset)) {
+                *sum += weight * v;
+            }
+        }
+        for (t, &sum) in t.iter_mut().zip(&sums) {
             *t += sum;
         }
     }
@@ -195,7 +214,7 @@ fn copy_row(to: &mut [f64], from: &[f64]) {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::transform::{Cdf97, Haar, D4};
+    use crate::transform::{Cdf97, Haar, Interpolating, D4};
 
     /// Deterministic pseudo-random samples in [-1, 1) (xorshift), so failures reproduce.
     pub(crate) fn noise(len: usize, seed: u64) -> Vec<f64> {
@@ -224,8 +243,8 @@ pub(crate) mod tests {
 
     const LENGTHS: [usize; 17] = [1, 2, 3, 4, 5, 6, 7, 9, 17, 63, 64, 65, 127, 128, 129, 256, 1000];
 
-    fn wavelets() -> [(&'static str, &'static dyn Wavelet); 3] {
-        [("haar", &Haar), ("d4", &D4), ("cdf97", &Cdf97)]
+    fn wavelets() -> [(&'static str, &'static dyn Wavelet); 4] {
+        [("haar", &Haar), ("d4", &D4), ("cdf97", &Cdf97), ("interpolating", &Interpolating)]
     }
 
     #[test]
@@ -297,7 +316,7 @@ pub(crate) mod tests {
     #[test]
     fn smooth_signals_concentrate_energy_in_the_approximation() {
         // Haar (one vanishing moment) and D4 (asymmetric edges) leave more detail energy.
-        for ((name, wavelet), floor) in wavelets().into_iter().zip([0.9, 0.97, 0.99]) {
+        for ((name, wavelet), floor) in wavelets().into_iter().zip([0.9, 0.97, 0.99, 0.99]) {
             let mut x = smooth(256);
             let levels = 4;
             forward(wavelet, &mut x, levels);
