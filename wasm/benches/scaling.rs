@@ -6,9 +6,9 @@
 //! before each encode and decode; it includes what the call returns (the stream or the
 //! decoded clip). Each length is timed as the fastest of a few runs. A codec stops
 //! growing when the next length, projected linearly from this one, would cost more than
-//! `SCALING_BUDGET_S` seconds (default 60), so a slow codec cannot blow the bench's time
-//! budget while a codec that is merely slow per frame still reaches 100 k frames; the report
-//! says where it stopped.
+//! `SCALING_BUDGET_S` seconds (default 120: up to about 1.2 ms/frame to encode and decode
+//! reaches 100 k frames), so a slow codec cannot blow the bench's time budget while a codec
+//! that is merely slow per frame still reaches 100 k frames; the report says where it stopped.
 //!
 //! Run: `cargo bench --bench scaling -- --out FILE` (JSON). `npm run bench` drives it.
 
@@ -92,7 +92,7 @@ fn main() {
         .map(PathBuf::from)
         .expect("usage: scaling --out FILE");
     let budget_s: f64 =
-        std::env::var("SCALING_BUDGET_S").ok().and_then(|v| v.parse().ok()).unwrap_or(60.0);
+        std::env::var("SCALING_BUDGET_S").ok().and_then(|v| v.parse().ok()).unwrap_or(120.0);
     let clips: Vec<Clip> = SOURCES.iter().map(|s| support::load(s, SOURCE_FPS)).collect();
     let mut source = clips[0].clone();
     for clip in &clips[1..] {

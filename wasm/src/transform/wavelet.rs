@@ -141,6 +141,13 @@ pub(crate) fn lift(target: &mut [f64], source: &[f64], lanes: usize, taps: &[(is
         }
         return;
     }
+    // Wider steps: the same per-lane sums with the tap count fixed, so the compiler unrolls
+    // them (the encoder re-decodes one channel per change it tries).
+    match taps.len() {
+        4 => return lift_fixed::<4>(target, source, lanes, taps.try_into().expect("four taps")),
+        6 => return lift_fixed::<6>(target, source, lanes, taps.try_into().expect("six taps")),
+        _ => {}
+    }
     // Other tap counts: each lane's sum in tap order, from −0.0 like std's float sum; one
     // lane directly, many one source row at a time.
     if lanes == 1 {
@@ -163,6 +170,44 @@ pub(crate) fn lift(target: &mut [f64], source: &[f64], lanes: usize, taps: &[(is
             }
         }
         for (t, &sum) in t.iter_mut().zip(&sums) {
+            *t += sum;
+        }
+    }
+}
+
+/// [`lift`] for `N` taps, bit-identical to its general loop: each lane's sum in tap order from
+/// −0.0; the rows whose neighbours all lie inside the band without the clamp.
+fn lift_fixed<const N: usize>(
+    target: &mut [f64],
+    source: &[f64],
+    lanes: usize,
+    taps: &[(isize, f64); N],
+) {
+    let rows = source.len() / lanes;
+    let last = rows as isize - 1;
+    let at = |i: usize, k: usize| (i as isize + taps[k].0).clamp(0, last) as usize;
+    let low = taps.iter().map(|&(o, _)| (-o).max(0) as usize).max().unwrap_or(0);
+    let high = taps.iter().map(|&(o, _)| o.max(0) as usize).max().unwrap_or(0);
+    let inside = low..(target.len() / lanes).min(rows.saturating_sub(high)).max(low);
+    for i in 0..target.len() / lanes {
+        let rows_of: [usize; N] = if inside.contains(&i) {
+            std::array::from_fn(|k| (i as isize + taps[k].0) as usize)
+        } else {
+            std::array::from_fn(|k| at(i, k))
+        };
+        if lanes == 1 {
+            let mut sum = -0.0;
+            for k in 0..N {
+                sum += taps[k].1 * source[rows_of[k]];
+            }
+            target[i] += sum;
+            continue;
+        }
+        for (lane, t) in target[i * lanes..(i + 1) * lanes].iter_mut().enumerate() {
+            let mut sum = -0.0;
+            for k in 0..N {
+                sum += taps[k].1 * source[rows_of[k] * lanes + lane];
+            }
             *t += sum;
         }
     }
