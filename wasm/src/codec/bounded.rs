@@ -84,8 +84,9 @@ const TRADE_PER_BIT: f64 = 0.3;
 /// error) leave room for more descent. A third round gained under 1 % (`bounded.md`).
 const ROUNDS: usize = 2;
 /// A joint's angles re-derived against its decoded parent ([`Decoded::compensate`]) differ from
-/// the original ones by a fraction of a degree; a larger difference is the Euler decomposition
-/// taking its other branch, not a correction, and that frame keeps the original angles.
+/// the original ones by the parent's error, at most a few degrees at the loosest bounds; a
+/// difference past this is the Euler decomposition taking its other branch (about π away),
+/// not a correction, and that frame keeps the original angles.
 const MAX_COMPENSATION_RAD: f64 = 0.5;
 /// Dead-zone rounding offset: a coefficient becomes nonzero from `(0.5 + DEAD_ZONE) · step`.
 const DEAD_ZONE: f64 = 0.1;
@@ -131,7 +132,7 @@ impl Codec for BoundedCodec {
         let bound_cm = params.number("bound_cm")?;
         let segment_frames =
             ((params.number("segment_seconds")? * clip.motion.frame_rate).round() as usize).max(1);
-        let shape = ChannelShape::new(&clip.skeleton, &Interpolating);
+        let shape = ChannelShape::new(&clip.skeleton, wavelet_of(&[LAYOUT_VERSION])?);
         let tree = Hierarchy::new(&clip.skeleton)?;
         let channels = unwrap::unwrapped_channels(clip)?;
         let tolerance = Tolerance::new(
@@ -241,7 +242,7 @@ impl ChannelShape {
     /// Decoded samples (`frame_count × channels`, row-major) of quantised coefficients coded
     /// with `steps`: the decoder's output, and what the encoder verifies. Every channel is
     /// transformed at once, frame-major, which gives each channel exactly the bits
-    /// [`Self::reconstruct_channel`] gives it ([`transform::inverse_lanes`]).
+    /// [`Self::reconstruct_column`] gives it ([`transform::inverse_lanes`]).
     fn reconstruct(
         &self,
         quantised: &[i32],
@@ -499,7 +500,7 @@ struct SegmentEncoder<'a> {
     layout: SliceLayout,
     /// The segment's channels (rotations unwrapped), as transformed.
     slices: &'a [&'a [f64]],
-    /// CDF 9/7 coefficients of every channel, channel after channel.
+    /// Coefficients of every channel ([`ChannelShape::wavelet`]), channel after channel.
     coefficients: Vec<f64>,
     /// World joint positions of the original frames, frame after frame, file units.
     original: Vec<[f64; 3]>,
@@ -569,9 +570,11 @@ impl<'a> SegmentEncoder<'a> {
     /// The payload with the coarsest steps found that keep the bound: the largest common
     /// exponent (bracketed from the bound itself in octave jumps, then bisected), then each
     /// joint's offset raised while the bound still holds, root first (measured better than
-    /// leaves first, `bounded.md`), then the finest bands' coefficients moved towards zero
-    /// where it still holds ([`Decoded::shrink`]) and the coarser bands' where that pays
-    /// ([`Decoded::trade`]). Only what passed is written.
+    /// leaves first, `bounded.md`), each joint first quantised against its parent's decoded
+    /// rotation where that holds it ([`Decoded::compensate`]); then, [`ROUNDS`] times, the
+    /// finest bands' coefficients moved towards zero where it still holds
+    /// ([`Decoded::shrink`]) and the coarser bands' where that pays ([`Decoded::trade`]). Only
+    /// what passed is written.
     fn encode(&self, shrunk_levels: usize) -> Result<Vec<u8>> {
         let bound_cm = self.tolerance.bound_cm;
         let (min, max) = EXPONENT_RANGE;
@@ -656,8 +659,9 @@ impl<'a> SegmentEncoder<'a> {
 struct Decoded {
     steps: Steps,
     quantised: Vec<i32>,
-    /// What each channel is quantised from: the encoder's coefficients, or those
-    /// [`Self::compensate`] re-derived.
+    /// What [`Self::coarsen`] quantises each channel from: the encoder's coefficients, or those
+    /// [`Self::compensate`] re-derived. Both run before the descent, which moves `quantised`
+    /// away from these on purpose (a later requantisation would undo it).
     coefficients: Vec<f64>,
     samples: Vec<f32>,
     locals: Vec<Quat>,
@@ -924,7 +928,7 @@ fn bits_saved(m: u32) -> f64 {
 fn wavelet_of(params: &[u8]) -> Result<&'static dyn Wavelet> {
     match ByteReader::new(params).u8("bounded layout version")? {
         1 => Ok(&Cdf97),
-        LAYOUT_VERSION => Ok(&Interpolating),
+        2 => Ok(&Interpolating),
         found => Err(match found {
             0 => Error::Corrupt { what: "bounded layout version 0".into() },
             _ => Error::FutureVersion { found: found.into(), supported: LAYOUT_VERSION.into() },
@@ -1194,9 +1198,15 @@ mod tests {
             let padded = encoder.layout.padded;
             let knee_channels = shape.slot_channels[1].clone();
             let span = knee_channels.start * padded..knee_channels.end * padded;
-            let mut expected = decoded.quantised.clone();
+            let (mut expected, mut original) =
+                (decoded.quantised.clone(), decoded.quantised.clone());
             let targets = decoded.coefficients[span.clone()].to_vec();
-            shape.quantise(&coarser, encoder.layout, knee_channels, &targets, &mut expected);
+            assert_ne!(targets, encoder.coefficients[span.clone()], "kept the re-derived angles");
+            let layout = encoder.layout;
+            shape.quantise(&coarser, layout, knee_channels.clone(), &targets, &mut expected);
+            let from = &encoder.coefficients[span.clone()];
+            shape.quantise(&coarser, layout, knee_channels, from, &mut original);
+            assert_ne!(expected[span.clone()], original[span.clone()]);
             assert!(decoded.coarsen(encoder, 1).unwrap());
             assert_eq!(decoded.quantised[span.clone()], expected[span]);
         });
@@ -1278,7 +1288,8 @@ mod tests {
         // Cut anywhere in the coefficients short of the last few bytes (the coder drops up to
         // `FLUSH_BYTES` trailing zeros and reads missing bytes as zeros, so a cut there can
         // decode): refused, naming them — the missing bytes, or a zero run past the end.
-        for cut in 3..payload.len() - crate::entropy::binary::FLUSH_BYTES {
+        let steps_bytes = 1 + ChannelShape::new(&clip.skeleton, &Interpolating).slots.div_ceil(2);
+        for cut in steps_bytes..payload.len() - crate::entropy::binary::FLUSH_BYTES {
             let m = message(&payload[..cut], 120);
             assert!(m.contains("coefficients"), "cut at {cut} of {}: {m}", payload.len());
         }
@@ -1303,12 +1314,12 @@ mod tests {
         let worst = compare(&clip, &decoded).unwrap().pos_err_max_cm;
         assert!(worst <= 1.0 && worst > 0.25, "worst {worst}");
         // The same segments read as version 2 are another motion: the version picks the filter.
-        let (_, header) = encoded_with_header(&clip);
+        let (encoded, header) = encoded_with_header(&clip);
         let v1 = StreamHeader { params: vec![1], ..header.clone() };
         let mut as_v1 = BoundedCodec.decoder(&clip.skeleton, &v1, &Resources::default()).unwrap();
         let mut as_v2 =
             BoundedCodec.decoder(&clip.skeleton, &header, &Resources::default()).unwrap();
-        let payload = &encoded_with_header(&clip).0.segments[0].payload;
+        let payload = &encoded.segments[0].payload;
         let (a, b) = (as_v1.decode_segment(0, 120, payload), as_v2.decode_segment(0, 120, payload));
         assert_ne!(a.unwrap(), b.unwrap());
         let zero = StreamHeader { params: vec![0], ..header };

@@ -2,7 +2,8 @@
 //!
 //! A filter only describes one analysis/synthesis *step* as lifting on the even (`approx`)
 //! and odd (`detail`) samples of a signal; this module splits, interleaves and repeats that
-//! step, so Haar, D4 and CDF 9/7 share one implementation of the multi-level logic.
+//! step, so Haar, D4, CDF 9/7 and the interpolating filter share one implementation of the
+//! multi-level logic.
 //!
 //! # Coefficient layout (Mallat)
 //! A step on `n` samples leaves `ceil(n/2)` approximation coefficients followed by
@@ -290,6 +291,39 @@ pub(crate) mod tests {
 
     fn wavelets() -> [(&'static str, &'static dyn Wavelet); 4] {
         [("haar", &Haar), ("d4", &D4), ("cdf97", &Cdf97), ("interpolating", &Interpolating)]
+    }
+
+    #[test]
+    fn wider_steps_give_the_bits_of_the_plain_clamped_sum() {
+        // `lift`'s fixed-tap path against the definition: each lane's sum in tap order from
+        // −0.0, neighbours clamped to the band.
+        let taps6 = [(-2, -0.01), (-1, 0.1), (0, -0.6), (1, -0.55), (2, 0.09), (3, -0.013)];
+        let taps4 = [(-2, -0.03), (-1, 0.28), (0, 0.29), (1, -0.031)];
+        for taps in [&taps6[..], &taps4[..]] {
+            for (rows, target_rows, lanes) in
+                [(1, 1, 1), (3, 2, 1), (7, 7, 3), (8, 9, 2), (19, 18, 1)]
+            {
+                let source = noise(rows * lanes, rows as u64);
+                let start = noise(target_rows * lanes, 99);
+                let mut got = start.clone();
+                lift(&mut got, &source, lanes, taps);
+                for i in 0..target_rows {
+                    for lane in 0..lanes {
+                        let mut sum = -0.0;
+                        for &(offset, weight) in taps {
+                            let j = (i as isize + offset).clamp(0, rows as isize - 1) as usize;
+                            sum += weight * source[j * lanes + lane];
+                        }
+                        let want = start[i * lanes + lane] + sum;
+                        assert_eq!(
+                            got[i * lanes + lane].to_bits(),
+                            want.to_bits(),
+                            "{rows} rows, row {i}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]
