@@ -216,6 +216,14 @@ impl ChannelShape {
         (exponent as f64 / STEP_RESOLUTION).exp2() * self.scales[c]
     }
 
+    /// The coefficients of one channel's segment `signal`: extended to the layout's power of two
+    /// and transformed with the stream's wavelet.
+    fn analyse(&self, layout: SliceLayout, signal: &[f64]) -> Vec<f64> {
+        let mut coefficients = layout.extend(signal);
+        transform::forward(self.wavelet, &mut coefficients, layout.levels);
+        coefficients
+    }
+
     /// Quantises `coefficients`, the coefficients of `channels` one channel after another, with
     /// `steps` into the same channels of `quantised` (every channel's).
     fn quantise(
@@ -518,12 +526,7 @@ impl<'a> SegmentEncoder<'a> {
     ) -> Self {
         let len = slices.first().map_or(0, |s| s.len());
         let layout = segment_layout(len).expect("a clip's segment length fits usize");
-        let mut coefficients = Vec::with_capacity(layout.padded * slices.len());
-        for slice in slices {
-            let mut c = layout.extend(slice);
-            transform::forward(shape.wavelet, &mut c, layout.levels);
-            coefficients.extend(c);
-        }
+        let coefficients = slices.iter().flat_map(|slice| shape.analyse(layout, slice)).collect();
         let (mut original, mut original_rotations) = (Vec::new(), Vec::new());
         for frame in original_samples.chunks_exact(shape.channels().max(1)) {
             let pose = tree.kinematics.pose(frame, tree.to_radians);
@@ -748,11 +751,9 @@ impl Decoded {
                 }
             }
         }
-        for (&c, mut values) in rotating.channels().iter().zip(series) {
-            values = layout.extend(&values);
-            transform::forward(shape.wavelet, &mut values, layout.levels);
+        for (&c, values) in rotating.channels().iter().zip(series) {
             let at = (c - channels.start) * padded;
-            targets[at..at + padded].copy_from_slice(&values);
+            targets[at..at + padded].copy_from_slice(&shape.analyse(layout, &values));
         }
         let steps = self.steps.clone();
         let quantise = |quantised: &mut [i32]| {

@@ -149,28 +149,10 @@ pub(crate) fn lift(target: &mut [f64], source: &[f64], lanes: usize, taps: &[(is
         6 => return lift_fixed::<6>(target, source, lanes, taps.try_into().expect("six taps")),
         _ => {}
     }
-    // Other tap counts: each lane's sum in tap order, from −0.0 like std's float sum; one
-    // lane directly, many one source row at a time.
-    if lanes == 1 {
-        let last = rows as isize - 1;
-        for (i, t) in target.iter_mut().enumerate() {
-            let mut sum = -0.0;
-            for &(offset, weight) in taps {
-                sum += weight * source[(i as isize + offset).clamp(0, last) as usize];
-            }
-            *t += sum;
-        }
-        return;
-    }
-    let mut sums = vec![0.0; lanes];
     for (i, t) in target.chunks_exact_mut(lanes).enumerate() {
-        sums.fill(-0.0);
-        for &(offset, weight) in taps {
-            for (sum, &v) in sums.iter_mut().zip(row(i as isize + offset)) {
-                *sum += weight * v;
-            }
-        }
-        for (t, &sum) in t.iter_mut().zip(&sums) {
+        for (lane, t) in t.iter_mut().enumerate() {
+            let sum: f64 =
+                taps.iter().map(|&(offset, weight)| weight * row(i as isize + offset)[lane]).sum();
             *t += sum;
         }
     }
